@@ -99,7 +99,8 @@ void run_estimate(const EstimateOptions& o) {
                  {"fruit", result.points.fruit}};
   j["model"] = model ? Json(weight_model_name(model->kind)) : Json(nullptr);
   j["completion"] = {{"iterations", result.completion_iterations},
-                     {"converged", result.completion_converged}};
+                     {"converged", result.completion_converged},
+                     {"plane", result.completion_plane}};
   j["other_clusters"] = result.other_clusters;
   Json timings;
   timings["load"] = load_ms;

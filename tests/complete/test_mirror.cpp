@@ -156,6 +156,97 @@ TEST(MirrorComplete, EllipsoidLyingOnItsSideCompletesExactly) {
   EXPECT_LT(largest_hole_deg(m, centre, semi), kSampledHoleDeg);
 }
 
+// A sphere of radius r centred at the origin, seen from above down to `cut_deg` from its top
+// (fruit frame: z down, so the top pole is at z = -r): `rings` rings, `segments` points each.
+PointCloud sphere_cap(double r, double cut_deg, int rings, int segments) {
+  PointCloud cap;
+  cap.points.emplace_back(0.0, 0.0, -r);
+  for (int i = 1; i <= rings; ++i) {
+    const double theta = cut_deg * kDeg * i / rings;
+    for (int j = 0; j < segments; ++j) {
+      const double phi = 2 * kPi * j / segments;
+      cap.points.emplace_back(r * std::sin(theta) * std::cos(phi),
+                              r * std::sin(theta) * std::sin(phi), -r * std::cos(theta));
+    }
+  }
+  return cap;
+}
+
+TEST(RimPlane, FindsTheEquatorBelowAGrazingCutSphereCap) {
+  // A sphere seen from above down to 78 deg from its top, as grazing dropout leaves it: the rim
+  // (lowest ring) is r cos 78 deg = 3.1 mm above the equator, where the sphere is widest.
+  constexpr double r = 0.015, kCutDeg = 78.0;
+  const PointCloud cap = sphere_cap(r, kCutDeg, 156, 180);
+  const RimPlane rim = fit_rim_plane(cap);
+  constexpr double kRimTol_m = 1e-9;  // the rim points are samples of the lowest ring
+  EXPECT_NEAR(rim.a, -r * std::cos(kCutDeg * kDeg), kRimTol_m);
+  EXPECT_NEAR(rim.b, 0.0, kRimTol_m);
+  EXPECT_NEAR(rim.c, 0.0, kRimTol_m);
+  // The band above the rim is fitted by a quadratic in height, the circle's approximation near
+  // its widest point; over a band of 3 mm on a 15 mm circle that extrapolates 0.44 mm short
+  // (measured). 0.5 mm allows it: a sixth of the drop, a thirtieth of the radius.
+  constexpr double kDropTol_m = 5e-4;
+  EXPECT_NEAR(rim.widest_z_at_origin(), 0.0, kDropTol_m);
+  RecordProperty("widest_ring_error_mm", std::to_string(rim.widest_z_at_origin() * 1e3));
+}
+
+TEST(RimPlane, ProfileThatKeepsNarrowingDownwardHasNoDrop) {
+  // A cone, tip up, seen down to its base ring: every point above the rim is narrower by a
+  // linear amount (beta = 0), so nothing says the profile widens below the rim.
+  constexpr double kRadius = 0.015, kHeight = 0.03;
+  PointCloud cone;
+  for (int i = 0; i <= 60; ++i) {
+    const double t = static_cast<double>(i) / 60;  // 0 at the tip, 1 at the base ring
+    for (int j = 0; j < 120; ++j) {
+      const double phi = 2 * kPi * j / 120;
+      cone.points.emplace_back(t * kRadius * std::cos(phi), t * kRadius * std::sin(phi),
+                               -kHeight * (1 - t));
+    }
+  }
+  const RimPlane rim = fit_rim_plane(cone);
+  EXPECT_NEAR(rim.a, 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(rim.widest_drop_m, 0.0);
+}
+
+TEST(RimPlane, RejectsBadParameters) {
+  PointCloud three;
+  three.points = {Vec3(0.01, 0, 0), Vec3(-0.01, 0.01, 0), Vec3(-0.01, -0.01, 0)};
+  EXPECT_THROW(fit_rim_plane(three, {.sectors = 2}), Error);
+  EXPECT_THROW(fit_rim_plane(three, {.band_fraction = 0.0}), Error);
+  EXPECT_THROW(fit_rim_plane(three, {.max_meridian_radius = 0.0}), Error);
+  PointCloud one_sector;
+  one_sector.points = {Vec3(0.01, 0, 0), Vec3(0.02, 0, 0), Vec3(0.03, 0, 0)};
+  EXPECT_THROW(fit_rim_plane(one_sector), Error);
+}
+
+TEST(MirrorComplete, StandingRuleKeepsThePaperPlaneForLyingShapes) {
+  // The ellipsoid on its side: the rim (the sampled equator) is the paper's plane itself, and
+  // with the rim not below it the paper's completion stands.
+  const Vec3 semi(0.014, 0.022, 0.012);
+  Vec3 centre;
+  const PointCloud half = upper_half(semi, 24, 96, centre);
+  const MirrorResult m = mirror_complete(half, centre.z() + semi.z());
+  EXPECT_EQ(m.plane, MirrorPlane::kPaper);
+  EXPECT_EQ(m.clamped_points, 0U);
+}
+
+TEST(MirrorComplete, RimMirrorClampsImagesOntoThePlane) {
+  // The sphere cap of 78 deg standing on a table 5 mm below its equator: the mirror about the
+  // equator reaches the full radius below it, so images deeper than the table are clamped.
+  constexpr double r = 0.015;
+  const PointCloud cap = sphere_cap(r, 78.0, 78, 90);
+  const double table = 0.005;
+  const MirrorResult m = rim_mirror_complete(cap, table);
+  EXPECT_EQ(m.plane, MirrorPlane::kRim);
+  EXPECT_GT(m.clamped_points, 0U);
+  double deepest = -1;
+  for (const Vec3& p : m.completed.points) deepest = std::max(deepest, p.z());
+  EXPECT_DOUBLE_EQ(deepest, table);
+  // The paper's bisection pivots about the cap's lowest side point and must bring the top to
+  // the table, far above the equator; the standing rule sees the rim below that plane.
+  EXPECT_EQ(mirror_complete(cap, table).plane, MirrorPlane::kRim);
+}
+
 TEST(MirrorComplete, HorizontalBaselineIsExactForShapesSymmetricAboutTheirEquator) {
   const Vec3 semi(0.014, 0.022, 0.012);
   Vec3 centre;

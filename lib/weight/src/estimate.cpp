@@ -58,6 +58,7 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
         timed(timings, "complete", [&] { return mirror_complete(frame, params.mirror); });
     result.completion_iterations = mirror.iterations;
     result.completion_converged = mirror.converged;
+    result.completion_plane = mirror.plane == MirrorPlane::kRim ? "rim" : "paper";
     hull_input = mirror.completed.points;
   } else {
     hull_input = frame.cloud.points;

@@ -49,6 +49,8 @@ struct EstimateResult {
   std::size_t other_clusters = 0;
   int completion_iterations = 0;  ///< bisection steps of the mirror completion (0 for hull)
   bool completion_converged = true;
+  /// The completion's mirror plane: "paper" (eq. 9), "rim" (a standing fruit), or "none" (hull).
+  std::string completion_plane = "none";
   std::vector<std::pair<std::string, double>> timings_ms;  ///< stage name -> milliseconds
 };
 
