@@ -17,7 +17,7 @@ endfunction()
 fruitmesh_add_test(test_core
   SOURCES core/test_cloud_io.cpp core/test_mesh_io.cpp core/test_depth_image.cpp
           core/test_mesh_topology.cpp core/test_file_io.cpp core/test_primitives.cpp
-          core/test_kdtree.cpp core/test_normals.cpp
+          core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp
   LIBS fruitmesh::core)
 fruitmesh_add_test(test_volume
   SOURCES volume/test_exact_volume.cpp

@@ -15,6 +15,7 @@ fruitmesh_add_module(core
     src/point_cloud.cpp
     src/primitives.cpp
     src/stl.cpp
+    src/voxel.cpp
     src/xyz.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)

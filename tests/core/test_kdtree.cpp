@@ -273,5 +273,68 @@ TEST(KdTree, OwnsItsPointsAndSurvivesMoves) {
   EXPECT_EQ(assigned.size(), 3u);
 }
 
+// Row i of knn_lists is the k nearest other points of point i: brute force's first k after
+// dropping i, up to which of the ties at the k-th distance.
+void expect_lists_match_brute_force(const std::vector<Vec3>& points, std::size_t k) {
+  const KdTree tree(points);
+  const NeighborLists lists = knn_lists(tree, k);
+  ASSERT_EQ(lists.size(), points.size());
+  EXPECT_EQ(lists.k, k);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    auto truth = brute_force(points, points[i]);
+    truth.erase(std::find_if(truth.begin(), truth.end(),
+                             [&](const auto& entry) { return entry.second == i; }));
+    const std::size_t expected = std::min(k, truth.size());
+    ASSERT_EQ(lists.row_end(i) - lists.row_begin(i), expected) << i;
+    for (std::size_t j = 0; j < expected; ++j) {
+      const std::size_t at = lists.row_begin(i) + j;
+      EXPECT_NE(lists.indices[at], i);
+      EXPECT_TRUE(same_distance(lists.squared_distances_m2[at], truth[j].first)) << i << " " << j;
+      EXPECT_TRUE(same_distance(lists.squared_distances_m2[at],
+                                squared_distance(points[lists.indices[at]], points[i])));
+    }
+  }
+}
+
+TEST(NeighborLists, MatchBruteForceOnACubeAndWithDuplicates) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  std::vector<Vec3> points;
+  for (int i = 0; i < 600; ++i) points.emplace_back(u(rng), u(rng), u(rng));
+  expect_lists_match_brute_force(points, 20);
+  // Every position four times: each point's three twins come first, at distance 0.
+  std::vector<Vec3> twins;
+  for (int rep = 0; rep < 4; ++rep) twins.insert(twins.end(), points.begin(), points.begin() + 50);
+  expect_lists_match_brute_force(twins, 6);
+  // Fewer points than k: every other point.
+  expect_lists_match_brute_force({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 2, 0)}, 20);
+  EXPECT_EQ(knn_lists(KdTree({}), 5).size(), 0U);
+}
+
+TEST(NeighborLists, RestrictKeepsTheSubsetsOwnNeighboursRenumbered) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  std::vector<Vec3> points;
+  for (int i = 0; i < 300; ++i) points.emplace_back(u(rng), u(rng), u(rng));
+  const NeighborLists lists = knn_lists(KdTree(points), 12);
+  std::vector<std::size_t> subset;
+  for (std::size_t i = 0; i < points.size(); i += 3) subset.push_back(i);
+  const NeighborLists sub = restrict_lists(lists, subset);
+  ASSERT_EQ(sub.size(), subset.size());
+  for (std::size_t s = 0; s < subset.size(); ++s) {
+    // The subset's members among the original row, in the same order, renumbered.
+    std::vector<std::size_t> expected;
+    for (std::size_t j = lists.row_begin(subset[s]); j < lists.row_end(subset[s]); ++j) {
+      if (lists.indices[j] % 3 == 0) expected.push_back(lists.indices[j] / 3);
+    }
+    const std::vector<std::size_t> got(
+        sub.indices.begin() + static_cast<std::ptrdiff_t>(sub.row_begin(s)),
+        sub.indices.begin() + static_cast<std::ptrdiff_t>(sub.row_end(s)));
+    EXPECT_EQ(got, expected) << s;
+  }
+  EXPECT_THROW(restrict_lists(lists, {0, 0}), Error);
+  EXPECT_THROW(restrict_lists(lists, {points.size()}), Error);
+}
+
 }  // namespace
 }  // namespace fruitmesh

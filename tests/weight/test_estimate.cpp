@@ -32,6 +32,8 @@ constexpr double kCompletionRelTol = 0.02;
 EstimateParams noise_free_params() {
   EstimateParams params;
   params.smoothing_k = 0;
+  params.segment.thin_cell_m = 0.0;  // every sample: thinning is a speed setting, tested below
+  params.hull.thin_cell_m = 0.0;
   params.segment.outliers.alpha = 4.0;
   params.segment.veil.max_incidence_deg = 90.0;
   return params;
@@ -66,6 +68,29 @@ TEST(Estimate, EllipsoidLyingOnItsSideCompletesToItsVolume) {
     EXPECT_NEAR(r.features.volume_cm3, truth, kCompletionRelTol * truth) << "table at " << table_z;
     // The fruit frame's y is the long axis: the box is longest along y.
     EXPECT_GT(r.features.aabb_y_m, r.features.aabb_x_m);
+  }
+}
+
+TEST(Estimate, ThinningCostsTheVolumeLittle) {
+  // The pipeline's speed settings (0.7 mm cells before segmentation, 1.5 mm before the hull)
+  // against every sample, on the same exact scans: the hull of thinned points is inscribed in
+  // the full one, so thinning can only lose volume, by about a facet sagitta s^2 / (8 R)
+  // over R: measured 0.21-0.24% at 0.25-0.45 m. 0.6% bounds it with room for other shapes.
+  constexpr double kThinningRelLoss = 0.006;
+  for (double table_z : {0.25, 0.35, 0.45}) {
+    test::AnalyticScene scene;
+    scene.table_z_m = table_z;
+    scene.semi_axes_m = Vec3(0.014, 0.022, 0.013);
+    const PointCloud scan = test::analytic_scan(scene);
+    EstimateParams thinned = noise_free_params();
+    thinned.segment.thin_cell_m = EstimateParams{}.segment.thin_cell_m;
+    thinned.hull.thin_cell_m = EstimateParams{}.hull.thin_cell_m;
+    const double full = estimate_fruit(scan, noise_free_params()).features.volume_cm3;
+    const double thin = estimate_fruit(scan, thinned).features.volume_cm3;
+    EXPECT_LT(thin, full * (1 + 1e-12)) << table_z;
+    EXPECT_GT(thin, full * (1 - kThinningRelLoss)) << table_z;
+    RecordProperty("thinning_loss_percent_at_" + std::to_string(static_cast<int>(table_z * 100)),
+                   std::to_string(100 * (1 - thin / full)));
   }
 }
 

@@ -95,7 +95,7 @@ struct KdTree::Impl {
   explicit Impl(std::vector<Vec3> pts)
       : points(std::move(pts)),
         adaptor{&points},
-        index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
+        index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(32)) {}
 };
 
 KdTree::KdTree(std::vector<Vec3> points) {
@@ -167,6 +167,63 @@ Neighbor KdTree::nearest(const Vec3& query) const {
   if (empty()) throw Error("kd-tree: nearest-neighbour query on an empty tree");
   const Neighbors one = knn(query, 1);
   return {one.indices.front(), one.squared_distances_m2.front()};
+}
+
+NeighborLists knn_lists(const KdTree& tree, std::size_t k) {
+  const std::size_t n = tree.size();
+  NeighborLists lists;
+  lists.k = k;
+  const std::size_t width = n == 0 ? 0 : std::min(k, n - 1);
+  lists.offsets.reserve(n + 1);
+  lists.indices.reserve(n * width);
+  lists.squared_distances_m2.reserve(n * width);
+  Neighbors nb;
+  for (std::size_t i = 0; i < n; ++i) {
+    tree.knn(tree.points()[i], width + 1, nb);
+    // Drop the point's own index wherever it is; with duplicates it may not come first, and
+    // if ties push it out of the k + 1, drop the farthest instead (a tie at distance 0).
+    std::size_t skip = nb.size() - 1;
+    for (std::size_t j = 0; j < nb.size(); ++j) {
+      if (nb.indices[j] == i) {
+        skip = j;
+        break;
+      }
+    }
+    for (std::size_t j = 0; j < nb.size(); ++j) {
+      if (j == skip) continue;
+      lists.indices.push_back(nb.indices[j]);
+      lists.squared_distances_m2.push_back(nb.squared_distances_m2[j]);
+    }
+    lists.offsets.push_back(lists.indices.size());
+  }
+  return lists;
+}
+
+NeighborLists restrict_lists(const NeighborLists& lists, const std::vector<std::size_t>& subset) {
+  constexpr std::size_t kAbsent = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> position(lists.size(), kAbsent);
+  for (std::size_t s = 0; s < subset.size(); ++s) {
+    if (subset[s] >= lists.size() || position[subset[s]] != kAbsent) {
+      throw Error("restrict_lists: subset index " + std::to_string(subset[s]) +
+                  " is out of range or repeated");
+    }
+    position[subset[s]] = s;
+  }
+  NeighborLists out;
+  out.k = lists.k;
+  out.offsets.reserve(subset.size() + 1);
+  out.indices.reserve(subset.size() * lists.k);
+  out.squared_distances_m2.reserve(subset.size() * lists.k);
+  for (std::size_t i : subset) {
+    for (std::size_t j = lists.row_begin(i); j < lists.row_end(i); ++j) {
+      const std::size_t renumbered = position[lists.indices[j]];
+      if (renumbered == kAbsent) continue;
+      out.indices.push_back(renumbered);
+      out.squared_distances_m2.push_back(lists.squared_distances_m2[j]);
+    }
+    out.offsets.push_back(out.indices.size());
+  }
+  return out;
 }
 
 }  // namespace fruitmesh

@@ -4,6 +4,7 @@
 
 #include "fruitmesh/reconstruct/convex_hull.hpp"
 
+#include <CGAL/boost/graph/helpers.h>
 #include <CGAL/convex_hull_3.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/voxel.hpp"
 #include "surface_mesh.hpp"
 
 namespace fruitmesh {
@@ -100,17 +102,30 @@ HullResult convex_hull(const std::vector<Vec3>& points, const HullParams& params
       throw Error("convex hull input has a non-finite coordinate");
     }
   }
+  if (!(params.thin_cell_m >= 0.0) || !std::isfinite(params.thin_cell_m)) {
+    throw Error("convex hull: thin_cell_m must be finite and non-negative");
+  }
   HullResult result;
   result.input_points = points.size();
+  std::vector<Vec3> thinned;
+  if (params.thin_cell_m > 0.0) {
+    for (std::size_t i : voxel_thin(points, params.thin_cell_m, VoxelPick::kOutermost)) {
+      thinned.push_back(points[i]);
+    }
+    // Too few cells to span a volume: fall back to every point rather than fail.
+    if (thinned.size() < 4) thinned = points;
+  }
+  const std::vector<Vec3>& source = params.thin_cell_m > 0.0 ? thinned : points;
+  result.thinned_points = source.size();
 
   std::vector<Point> input;
   if (params.cull_interior) {
-    const std::vector<std::size_t> keep = hull_candidates(points);
+    const std::vector<std::size_t> keep = hull_candidates(source);
     input.reserve(keep.size());
-    for (std::size_t i : keep) input.emplace_back(points[i].x(), points[i].y(), points[i].z());
+    for (std::size_t i : keep) input.emplace_back(source[i].x(), source[i].y(), source[i].z());
   } else {
-    input.reserve(points.size());
-    for (const Vec3& p : points) input.emplace_back(p.x(), p.y(), p.z());
+    input.reserve(source.size());
+    for (const Vec3& p : source) input.emplace_back(p.x(), p.y(), p.z());
   }
   result.candidate_points = input.size();
 
@@ -124,8 +139,11 @@ HullResult convex_hull(const std::vector<Vec3>& points, const HullParams& params
   if (result.mesh.faces.size() < 4) {
     throw Error("convex hull input spans no volume (coplanar or collinear points)");
   }
-  const MeshTopology topology = analyze_topology(result.mesh);
-  result.watertight = topology.closed && topology.oriented;
+  // A Surface_mesh is manifold and consistently oriented by construction (one halfedge per
+  // directed edge), so closed is the one property left to check; the positive volume below
+  // confirms the orientation is outward. (The full analyze_topology, a sort of every
+  // halfedge, took a tenth of the hull's time.)
+  result.watertight = CGAL::is_closed(surface);
   result.volume_m3 = signed_volume_m3(result.mesh);  // eq. (10), outward faces: positive
   if (!(result.volume_m3 > 0)) throw Error("convex hull input spans no volume (coplanar points)");
   return result;

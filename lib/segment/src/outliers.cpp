@@ -12,34 +12,32 @@ namespace fruitmesh {
 OutlierResult remove_statistical_outliers(const PointCloud& cloud, const OutlierParams& params) {
   const std::size_t n = cloud.size(), k = params.k;
   if (k == 0) throw Error("outlier removal: k must be at least 1");
-  if (!(params.alpha >= 0.0)) throw Error("outlier removal: alpha must be non-negative");
   if (n <= k) {
     throw Error("outlier removal: needs more than k = " + std::to_string(k) + " points, got " +
                 std::to_string(n));
   }
-  const KdTree tree(cloud.points);
+  return remove_statistical_outliers(knn_lists(KdTree(cloud.points), k), params);
+}
+
+OutlierResult remove_statistical_outliers(const NeighborLists& lists, const OutlierParams& params) {
+  const std::size_t n = lists.size(), k = params.k;
+  if (k == 0) throw Error("outlier removal: k must be at least 1");
+  if (!(params.alpha >= 0.0)) throw Error("outlier removal: alpha must be non-negative");
 
   // d_i of eq. 3 for every point, and the sums over all d_ij for eqs. 1 and 2.
   std::vector<double> mean_distance(n);
   double sum = 0.0, sum_sq = 0.0;
-  Neighbors nb;
   for (std::size_t i = 0; i < n; ++i) {
-    // k + 1 to skip the point itself; with duplicates the point may not come first, so drop
-    // its own index wherever it is, or else the farthest of the k + 1 (a tie at distance 0).
-    tree.knn(cloud.points[i], k + 1, nb);
-    std::size_t skip = nb.size() - 1;
-    for (std::size_t j = 0; j < nb.size(); ++j) {
-      if (nb.indices[j] == i) {
-        skip = j;
-        break;
-      }
+    const std::size_t begin = lists.row_begin(i);
+    if (lists.row_end(i) - begin < k) {
+      throw Error("outlier removal: point " + std::to_string(i) +
+                  " has fewer than k = " + std::to_string(k) + " neighbours");
     }
     double point_sum = 0.0;
-    for (std::size_t j = 0; j < nb.size(); ++j) {
-      if (j == skip) continue;
-      const double d = std::sqrt(nb.squared_distances_m2[j]);
-      point_sum += d;
-      sum_sq += d * d;
+    for (std::size_t j = begin; j < begin + k; ++j) {
+      const double d2 = lists.squared_distances_m2[j];
+      point_sum += std::sqrt(d2);
+      sum_sq += d2;
     }
     sum += point_sum;
     mean_distance[i] = point_sum / static_cast<double>(k);  // eq. 3

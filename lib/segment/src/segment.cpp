@@ -6,6 +6,8 @@
 #include <string>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/kdtree.hpp"
+#include "fruitmesh/core/voxel.hpp"
 
 namespace fruitmesh {
 
@@ -64,6 +66,15 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
     }
   }
   result.points.above = above.size();
+  if (params.thin_cell_m > 0.0 && !above.empty()) {
+    // One point per cell before the neighbourhood stages: their cost follows the point
+    // count, and a close camera samples the fruit far finer than the volume needs.
+    std::vector<Vec3> above_points;
+    above_points.reserve(above.size());
+    for (std::size_t i : above) above_points.push_back(cloud.points[i]);
+    above = compose(above, voxel_thin(above_points, params.thin_cell_m, VoxelPick::kCentral));
+  }
+  result.points.thinned = above.size();
   if (above.empty()) {
     throw Error("segmentation: no points above the placement plane (" +
                 std::to_string(cloud.size()) + " points, " + std::to_string(result.points.plane) +
@@ -77,13 +88,21 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
     throw too_few(above.size(), "above the plane");
   }
 
-  // Statistical outlier removal (eqs. 1-3) on everything above the plane.
+  // One neighbour search above the plane serves the outlier filter, the veil filter's normals
+  // and, through fruit_neighbors, later smoothing: each stage uses the survivors among these
+  // neighbours instead of searching again (docs/pipeline.md, section 3).
   const PointCloud above_cloud = select_points(cloud, above);
-  const OutlierResult filtered = remove_statistical_outliers(above_cloud, params.outliers);
+  const std::size_t veil_others = params.veil.k > 0 ? params.veil.k - 1 : 0;
+  const std::size_t k = std::max({params.outliers.k, veil_others, params.neighbors_k});
+  const NeighborLists above_neighbors = knn_lists(KdTree(above_cloud.points), k);
+
+  // Statistical outlier removal (eqs. 1-3) on everything above the plane.
+  const OutlierResult filtered = remove_statistical_outliers(above_neighbors, params.outliers);
   result.points.outliers_removed = filtered.removed;
   const std::vector<std::size_t> sor_kept = compose(above, filtered.kept);
   // Veil points (flying pixels) come in sheets, which the statistical filter keeps.
-  const VeilResult veil = remove_veil_points(select_points(cloud, sor_kept), params.veil);
+  const VeilResult veil = remove_veil_points(
+      select_points(cloud, sor_kept), restrict_lists(above_neighbors, filtered.kept), params.veil);
   result.points.veil_removed = veil.removed;
   const std::vector<std::size_t> kept = compose(sor_kept, veil.kept);
   const PointCloud kept_cloud = select_points(cloud, kept);
@@ -109,6 +128,8 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
     throw too_few(clusters.clusters.front().size(), "in the largest cluster");
   }
   result.fruit_indices = compose(kept, clusters.clusters[best]);
+  result.fruit_neighbors = restrict_lists(
+      above_neighbors, compose(compose(filtered.kept, veil.kept), clusters.clusters[best]));
   result.points.fruit = result.fruit_indices.size();
   result.other_clusters = clusters.clusters.size() - 1;
   result.fruit_axis_distance_m = best_distance;

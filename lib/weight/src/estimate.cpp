@@ -45,8 +45,12 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
       timed(timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment); });
   PointCloud fruit = segment.fruit;
   if (params.smoothing_k > 0) {
+    // The segmentation's neighbour search serves when it went deep enough.
     fruit.points = timed(timings, "smooth", [&] {
-      return smooth_to_local_planes(KdTree(segment.fruit.points), params.smoothing_k);
+      return params.smoothing_k - 1 <= segment.fruit_neighbors.k
+                 ? smooth_to_local_planes(segment.fruit.points, segment.fruit_neighbors,
+                                          params.smoothing_k)
+                 : smooth_to_local_planes(KdTree(segment.fruit.points), params.smoothing_k);
     });
   }
   const FruitFrame frame = timed(timings, "frame", [&] {

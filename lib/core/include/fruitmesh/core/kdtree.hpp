@@ -71,4 +71,28 @@ class KdTree {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The k nearest other points of every point of a set, row by row (compressed rows): row i
+/// lists point i's neighbours nearest first, without i itself. Computed once, it serves every
+/// stage that asks for neighbourhoods of the same points (outlier removal, normals, smoothing).
+struct NeighborLists {
+  std::size_t k = 0;                         ///< neighbours asked per point; rows may be shorter
+  std::vector<std::size_t> offsets{0};       ///< row i is [offsets[i], offsets[i + 1])
+  std::vector<std::size_t> indices;          ///< neighbour indices, row after row
+  std::vector<double> squared_distances_m2;  ///< their squared distances, m^2
+
+  std::size_t size() const { return offsets.size() - 1; }
+  std::size_t row_begin(std::size_t i) const { return offsets[i]; }
+  std::size_t row_end(std::size_t i) const { return offsets[i + 1]; }
+};
+
+/// For every point of `tree`, its min(k, size() - 1) nearest other points. A point is dropped
+/// from its own row by index, so exact duplicates of it stay (at distance 0).
+NeighborLists knn_lists(const KdTree& tree, std::size_t k);
+
+/// The rows of the points `subset` (distinct indices into `lists`), each keeping only the
+/// neighbours that are in `subset`, renumbered to positions in `subset`; k is kept. For a stage
+/// that runs on the survivors of another: their neighbourhoods are the survivors among the
+/// original k nearest. Throws Error for an index out of range or repeated.
+NeighborLists restrict_lists(const NeighborLists& lists, const std::vector<std::size_t>& subset);
+
 }  // namespace fruitmesh

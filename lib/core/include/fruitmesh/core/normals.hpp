@@ -30,4 +30,14 @@ std::vector<Vec3> estimate_normals(const KdTree& tree, const NormalParams& param
 /// Throws Error when the tree holds fewer than 3 points or k < 3.
 std::vector<Vec3> smooth_to_local_planes(const KdTree& tree, std::size_t k);
 
+/// estimate_normals over precomputed neighbourhoods: point i with the first params.k - 1 of
+/// its row (fewer when the row is shorter). `lists` must have one row per point.
+/// Throws Error when the sizes disagree or params.k < 3.
+std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const NeighborLists& lists,
+                                   const NormalParams& params = {});
+
+/// smooth_to_local_planes over precomputed neighbourhoods, as estimate_normals above.
+std::vector<Vec3> smooth_to_local_planes(const std::vector<Vec3>& points,
+                                         const NeighborLists& lists, std::size_t k);
+
 }  // namespace fruitmesh

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 
 namespace fruitmesh {
@@ -30,6 +31,11 @@ struct OutlierResult {
 /// points with d_i > mu + alpha*sigma or d_i < mu - alpha*sigma (two-sided, as the paper says).
 /// Throws Error if the cloud has no more than k points or k is 0.
 OutlierResult remove_statistical_outliers(const PointCloud& cloud,
+                                          const OutlierParams& params = {});
+
+/// The same over precomputed neighbourhoods (core's knn_lists): d_i from the first k entries of
+/// row i. Throws Error if k is 0 or a row has fewer than k entries.
+OutlierResult remove_statistical_outliers(const NeighborLists& lists,
                                           const OutlierParams& params = {});
 
 }  // namespace fruitmesh

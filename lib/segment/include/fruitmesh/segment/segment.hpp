@@ -20,9 +20,17 @@ struct SegmentParams {
                                       ///< max(margin_sigma * sigma, margin_floor_m) above the plane
                                       ///< toward the camera: the plane's own noise band
   double margin_floor_m = 0.002;      ///< [m] floor of that margin, for near-noiseless planes
+  double thin_cell_m = 0.0;           ///< [m] > 0: the points above the plane are thinned to
+                                      ///< one per cube of this edge (the one nearest the cell's
+                                      ///< mean) before outlier removal, whose cost and the
+                                      ///< later stages' follow the point count; 0 keeps all
   OutlierParams outliers;             ///< statistical outlier removal (eqs. 1-3)
   VeilParams veil;                    ///< flying-pixel removal after it
   ClusterParams clusters;             ///< Euclidean clustering of what survives
+  std::size_t neighbors_k = 20;       ///< neighbours searched per point above the plane, at
+                                      ///< least: the filters take theirs from this one search,
+                                      ///< and fruit_neighbors keeps them for smoothing (k = 20
+                                      ///< there needs 19 others)
   std::size_t min_fruit_points = 50;  ///< a cluster needs this many points to be the fruit,
                                       ///< and none reaching it is an error: the frame's PCA
                                       ///< and the hull need a populated surface
@@ -33,6 +41,7 @@ struct SegmentCounts {
   std::size_t input = 0;             ///< points in the input cloud
   std::size_t plane = 0;             ///< plane inliers
   std::size_t above = 0;             ///< points above the plane by more than the margin
+  std::size_t thinned = 0;           ///< of those, left after thinning (= above without it)
   std::size_t outliers_removed = 0;  ///< removed by the statistical filter
   std::size_t veil_removed = 0;      ///< removed as veil points (flying pixels)
   std::size_t fruit = 0;             ///< points of the chosen cluster
@@ -42,6 +51,8 @@ struct SegmentResult {
   PointCloud fruit;                        ///< the fruit's points, camera frame (normals and
                                            ///< colours carried over when the input has them)
   std::vector<std::size_t> fruit_indices;  ///< their indices in the input cloud, increasing
+  NeighborLists fruit_neighbors;           ///< per fruit point, the fruit points among its
+                                           ///< nearest above the plane (indices into `fruit`)
   PlaneResult plane;                       ///< the placement plane (normal toward the camera)
   SegmentCounts points;                    ///< counts at each step
   double margin_m = 0.0;                   ///< height above the plane used to cut

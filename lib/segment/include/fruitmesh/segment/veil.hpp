@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 
 namespace fruitmesh {
@@ -30,5 +31,10 @@ struct VeilResult {
 /// Removes veil points from a camera-frame cloud (camera at the origin). Clouds of fewer than
 /// k points are returned whole. Throws Error for max_incidence_deg outside (0, 90].
 VeilResult remove_veil_points(const PointCloud& cloud, const VeilParams& params = {});
+
+/// The same with normals from precomputed neighbourhoods (core's knn_lists over the cloud's
+/// points: each normal from the point and the first k - 1 of its row).
+VeilResult remove_veil_points(const PointCloud& cloud, const NeighborLists& lists,
+                              const VeilParams& params = {});
 
 }  // namespace fruitmesh

@@ -28,14 +28,24 @@ enum class VolumeMethod {
 VolumeMethod volume_method_from_name(const std::string& name);
 const char* volume_method_name(VolumeMethod method);
 
+/// The segmentation's defaults, with thinning at 0.7 mm: the SR300's spacing at 0.35 m, so
+/// closer views (0.45 mm apart at 0.25 m) drop to it and cost what a 0.35 m view does, with the
+/// same volumes (measured: docs/results.md).
+inline SegmentParams estimate_segment_params() {
+  SegmentParams params;
+  params.thin_cell_m = 0.7e-3;
+  return params;
+}
+
 struct EstimateParams {
   VolumeMethod method = VolumeMethod::kMirrorHull;  ///< the paper's method
-  SegmentParams segment;
+  SegmentParams segment = estimate_segment_params();
   std::size_t smoothing_k = 20;  ///< fruit points moved onto the plane of their k neighbours
                                  ///< before the frame and hull (core/normals.hpp); 0 = off
   FrameParams frame;
   MirrorParams mirror;
-  HullParams hull;
+  HullParams hull{.thin_cell_m = 1.5e-3};  ///< 1.5 mm cells: the hull's time falls by a
+                                           ///< third at 0.35 m for ~0.2% of volume
 };
 
 struct EstimateResult {

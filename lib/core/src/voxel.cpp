@@ -1,0 +1,74 @@
+#include "fruitmesh/core/voxel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+#include "fruitmesh/core/error.hpp"
+
+namespace fruitmesh {
+namespace {
+
+// 21 bits per axis hold +-1e6 cells, a kilometre at 1 mm, far beyond any fruit cloud; beyond
+// that, wrapping merges distant cells, which keeps fewer points but never invents one.
+std::uint64_t cell_key(const Vec3& p, double cell_m) {
+  const auto axis = [&](int a) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p[a] / cell_m))) &
+           0x1FFFFFU;
+  };
+  return axis(0) | axis(1) << 21 | axis(2) << 42;
+}
+
+}  // namespace
+
+std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell_m,
+                                    VoxelPick pick) {
+  if (!(cell_m > 0.0) || !std::isfinite(cell_m)) {
+    throw Error("voxel thinning: the cell size must be finite and positive");
+  }
+  // Pass 1: each point's cell slot, and per cell the sum of its points (for kCentral) or the
+  // mean of all points (for kOutermost).
+  std::unordered_map<std::uint64_t, std::size_t> slot_of;
+  slot_of.reserve(points.size());
+  std::vector<std::size_t> slot(points.size());
+  std::vector<Vec3> sum;
+  std::vector<std::size_t> count;
+  Vec3 mean = Vec3::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) {
+      throw Error("voxel thinning: point " + std::to_string(i) + " has a non-finite coordinate");
+    }
+    const auto [it, inserted] = slot_of.try_emplace(cell_key(points[i], cell_m), sum.size());
+    if (inserted) {
+      sum.push_back(Vec3::Zero());
+      count.push_back(0);
+    }
+    slot[i] = it->second;
+    sum[it->second] += points[i];
+    ++count[it->second];
+    mean += points[i];
+  }
+  if (!points.empty()) mean /= static_cast<double>(points.size());
+
+  // Pass 2: per cell, the best point by the chosen rule (first wins ties: deterministic).
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> best(sum.size(), kNone);
+  std::vector<double> best_score(sum.size(), 0.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::size_t s = slot[i];
+    const double score = pick == VoxelPick::kCentral
+                             ? -(points[i] - sum[s] / static_cast<double>(count[s])).squaredNorm()
+                             : (points[i] - mean).squaredNorm();
+    if (best[s] == kNone || score > best_score[s]) {
+      best[s] = i;
+      best_score[s] = score;
+    }
+  }
+  std::sort(best.begin(), best.end());
+  return best;
+}
+
+}  // namespace fruitmesh
