@@ -21,8 +21,12 @@ import sys
 import tempfile
 import time
 
-import numpy as np
-import open3d as o3d
+# One core for Open3D, as `fruitmesh batch --jobs 1` has: its OpenMP loops (DBSCAN, normals)
+# would otherwise take the second core and make the ratio a measure of the machine's load.
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402 (after the thread setting, which OpenMP reads at load)
+import open3d as o3d  # noqa: E402
 
 PLANE_THRESHOLD_M = 0.004   # above 2 sigma of SR300 depth noise at 0.45 m
 SOR_NEIGHBOURS, SOR_STD_RATIO = 20, 3.0
