@@ -43,6 +43,10 @@ fruitmesh_add_test(test_weight
   SOURCES weight/test_models.cpp weight/test_estimate.cpp weight/test_batch.cpp
           weight/test_standing.cpp
   LIBS fruitmesh::weight fruitmesh::rig)
+fruitmesh_add_test(test_register
+  SOURCES register/test_register.cpp
+  LIBS fruitmesh::register fruitmesh::rig nlohmann_json::nlohmann_json)
+add_dependencies(test_register fruitmesh)
 fruitmesh_add_test(test_rig
   SOURCES rig/test_render.cpp rig/test_noise.cpp rig/test_view_output.cpp rig/test_scene.cpp
           rig/test_synthetic.cpp rig/test_model_io.cpp rig/test_scan.cpp

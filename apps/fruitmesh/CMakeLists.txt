@@ -7,8 +7,9 @@ add_executable(fruitmesh
   cmd_estimate.cpp
   cmd_batch.cpp
   cmd_calibrate.cpp
-  cmd_evaluate.cpp)
+  cmd_evaluate.cpp
+  cmd_register.cpp)
 target_link_libraries(fruitmesh PRIVATE
-  fruitmesh::core fruitmesh::volume fruitmesh::rig fruitmesh::weight CLI11::CLI11 nlohmann_json::nlohmann_json)
+  fruitmesh::core fruitmesh::volume fruitmesh::rig fruitmesh::weight fruitmesh::register CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(fruitmesh PRIVATE FRUITMESH_VERSION="${PROJECT_VERSION}")
 fruitmesh_set_warnings(fruitmesh)

@@ -14,5 +14,6 @@ void register_batch(CLI::App& root);
 void register_calibrate(CLI::App& root);
 void register_evaluate(CLI::App& root);
 void register_scan(CLI::App& root);
+void register_register(CLI::App& root);
 
 }  // namespace fruitmesh::cli

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   fruitmesh::cli::register_calibrate(app);
   fruitmesh::cli::register_evaluate(app);
   fruitmesh::cli::register_scan(app);
+  fruitmesh::cli::register_register(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,195 @@
+// fruitmesh register --template MESH --scene CLOUD: every instance of the template in a
+// camera-frame scene of a pile on a table, its 6-DoF pose and the order to pick them in.
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "fruitmesh/core/cloud_io.hpp"
+#include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/register/pile.hpp"
+
+namespace fruitmesh::cli {
+namespace {
+
+constexpr double kMm = 1e3;
+// A base-camera transform whose rotation is off orthonormal by more than this is not rigid:
+// a 4x4 written with 6-7 significant digits is orthonormal to about 1e-6.
+constexpr double kRigidTolerance = 1e-5;
+
+struct RegisterOptions {
+  std::string template_mesh;
+  std::string scene;
+  std::size_t count = 0;
+  std::string base_camera;
+  std::string method = "ppf";
+  bool json = false;
+};
+
+Json matrix_json(const Mat4& T) {
+  Json rows = Json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  return rows;
+}
+
+Json vec_json(const Vec3& v, double scale = 1.0) {
+  return Json::array({v.x() * scale, v.y() * scale, v.z() * scale});
+}
+
+// A 4x4 rigid transform from JSON: a bare nested array, or {"T_base_camera": [...]}.
+Mat4 read_transform(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw_file_error(file, "cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  const Json j = Json::parse(text.str(), nullptr, false);
+  if (j.is_discarded()) throw_file_error(file, "not valid JSON");
+  const Json& m = j.is_object() && j.contains("T_base_camera") ? j["T_base_camera"] : j;
+  if (!m.is_array() || m.size() != 4) throw_file_error(file, "expected a 4x4 array of numbers");
+  Mat4 T;
+  for (int r = 0; r < 4; ++r) {
+    const Json& row = m[static_cast<std::size_t>(r)];
+    if (!row.is_array() || row.size() != 4) {
+      throw_file_error(file, "expected a 4x4 array of numbers");
+    }
+    for (int c = 0; c < 4; ++c) {
+      const Json& v = row[static_cast<std::size_t>(c)];
+      if (!v.is_number()) throw_file_error(file, "expected a 4x4 array of numbers");
+      T(r, c) = v.get<double>();
+    }
+  }
+  const Mat3 R = T.topLeftCorner<3, 3>();
+  if (!T.allFinite() ||
+      (R * R.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() > kRigidTolerance ||
+      R.determinant() < 0.0 || T.row(3).cwiseAbs().maxCoeff() != T(3, 3) || T(3, 3) != 1.0) {
+    throw_file_error(file, "not a rigid transform (rotation, translation, last row 0 0 0 1)");
+  }
+  return T;
+}
+
+void run_register(const RegisterOptions& o) {
+  const std::optional<Mat4> T_base_camera =
+      o.base_camera.empty() ? std::nullopt : std::optional<Mat4>(read_transform(o.base_camera));
+  Stopwatch total;
+  Stopwatch load_clock;
+  const Mesh mesh = read_mesh(o.template_mesh).mesh;
+  const PointCloud scene = read_cloud(o.scene).cloud;
+  const double load_ms = load_clock.elapsed_ms();
+  Stopwatch template_clock;
+  std::optional<PoseTemplate> model;
+  try {
+    TemplateParams template_params;
+    template_params.fpfh = o.method != "ppf";
+    model.emplace(mesh, template_params);
+  } catch (const Error& e) {
+    throw Error(o.template_mesh + ": " + e.what());
+  }
+  const double template_ms = template_clock.elapsed_ms();
+  DetectParams params;
+  params.count = o.count;
+  params.method = o.method == "fpfh-ransac"   ? DetectMethod::kFpfhRansac
+                  : o.method == "fpfh-clique" ? DetectMethod::kFpfhMaxClique
+                                              : DetectMethod::kPointPairVoting;
+  DetectResult result;
+  Stopwatch detect_clock;
+  try {
+    result = detect_objects(*model, scene, params);
+  } catch (const Error& e) {
+    throw Error(o.scene + ": " + e.what());
+  }
+  const double detect_ms = detect_clock.elapsed_ms();
+
+  const Mat4 T_out_camera = T_base_camera ? *T_base_camera : Mat4::Identity();
+  if (!o.json) {
+    std::printf("%s: %zu objects (%s frame), %zu clusters, %.1f ms\n", o.scene.c_str(),
+                result.objects.size(), T_base_camera ? "base" : "camera", result.clusters,
+                total.elapsed_ms());
+    for (const DetectedObject& d : result.objects) {
+      const Mat4 T = T_out_camera * d.T_camera_model;
+      const Vec3 c = (T_out_camera * d.centre_camera.homogeneous()).head<3>() * kMm;
+      const Vec3 e = euler_xyz_deg(T.topLeftCorner<3, 3>());
+      std::printf(
+          "  #%d at (%.1f, %.1f, %.1f) mm, angles (%.1f, %.1f, %.1f) deg, fitness %.2f, rmse "
+          "%.2f mm, visible %.0f%%, long-axis spin sigma %.1f deg\n",
+          d.pick_order, c.x(), c.y(), c.z(), e.x(), e.y(), e.z(), d.fitness, d.rmse_m * kMm,
+          100.0 * d.visible_fraction, d.axis_sigma_deg);
+    }
+    return;
+  }
+  Json j;
+  j["template"] = o.template_mesh;
+  j["scene"] = o.scene;
+  j["frame"] = T_base_camera ? "base" : "camera";
+  j["method"] = o.method;
+  Json objects = Json::array();
+  for (const DetectedObject& d : result.objects) {
+    const Mat4 T = T_out_camera * d.T_camera_model;
+    Json object;
+    object["T_camera_model"] = matrix_json(d.T_camera_model);
+    if (T_base_camera) object["T_base_model"] = matrix_json(T);
+    object["position_mm"] = vec_json((T_out_camera * d.centre_camera.homogeneous()).head<3>(), kMm);
+    object["euler_deg"] = vec_json(euler_xyz_deg(T.topLeftCorner<3, 3>()));
+    object["fitness"] = d.fitness;
+    object["rmse_mm"] = d.rmse_m * kMm;
+    object["pick_order"] = d.pick_order;
+    object["surface_centroid_mm"] =
+        vec_json((T_out_camera * d.surface_centroid_camera.homogeneous()).head<3>(), kMm);
+    object["height_mm"] = d.height_m * kMm;
+    object["visible_fraction"] = d.visible_fraction;
+    object["points"] = d.points;
+    object["axis_ambiguity"] = {{"sigma_deg", d.axis_sigma_deg}, {"constraint", d.axis_constraint}};
+    object["icp"] = {{"iterations", d.icp_iterations}, {"converged", d.converged}};
+    object["cluster"] = d.cluster;
+    objects.push_back(object);
+  }
+  j["objects"] = objects;
+  j["template_model"] = {{"centroid_m", vec_json(model->centroid())},
+                         {"long_axis", vec_json(model->long_axis())},
+                         {"diameter_m", model->diameter_m()},
+                         {"feature_spacing_m", model->feature_spacing_m()}};
+  j["points"] = {{"input", result.input_points},
+                 {"above_plane", result.above_plane},
+                 {"unexplained", result.unexplained}};
+  j["clusters"] = result.clusters;
+  j["plane"] = {{"normal", vec_json(result.plane.plane.normal)},
+                {"d_m", result.plane.plane.d_m},
+                {"sigma_mm", result.plane.sigma_m * kMm}};
+  Json timings;
+  timings["load"] = load_ms;
+  timings["template"] = template_ms;
+  for (const auto& [stage, ms] : result.timings_ms) timings[stage] = ms;
+  timings["detect"] = detect_ms;
+  timings["total"] = total.elapsed_ms();
+  j["timings_ms"] = timings;
+  print_json(j);
+}
+
+}  // namespace
+
+void register_register(CLI::App& root) {
+  auto o = std::make_shared<RegisterOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "register", "Poses of every instance of a template mesh in a pile, and the pick order");
+  cmd->add_option("--template", o->template_mesh, "Template mesh (.ply .obj .off .stl), metres")
+      ->required();
+  cmd->add_option("--scene", o->scene, "Scene cloud (.ply .pcd .xyz), camera frame, metres")
+      ->required();
+  cmd->add_option("--count", o->count, "Objects to find (default 0: as many as are found)");
+  cmd->add_option("--T-base-camera", o->base_camera,
+                  "4x4 JSON (robot base from camera): report poses in the base frame");
+  cmd->add_option("--method", o->method,
+                  "Pose hypotheses: ppf (point-pair voting, default), fpfh-ransac, fpfh-clique")
+      ->check(CLI::IsMember({"ppf", "fpfh-ransac", "fpfh-clique"}));
+  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
+  cmd->callback([o] { run_register(*o); });
+}
+
+}  // namespace fruitmesh::cli

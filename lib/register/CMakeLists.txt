@@ -1,0 +1,3 @@
+fruitmesh_add_module(register
+  SOURCES src/features.cpp src/registration.cpp src/ppf.cpp src/pile.cpp
+  PUBLIC fruitmesh::core fruitmesh::segment)

@@ -1,0 +1,201 @@
+#pragma once
+/// \file
+/// Fruit poses in a pile (paper 001, Sec. 2 and 4): the table plane removed, the rest clustered
+/// (Euclidean), and in each cluster fruit found one at a time against a template mesh (pose
+/// hypotheses from point-pair voting or FPFH matches, verified and refined by ICP), each
+/// fruit's points removed before the next is sought, so touching fruit in one cluster are
+/// found too; a joint refinement; then the pick order. Every length parameter is derived from
+/// the template's size, so no number is tuned to one fruit. docs/registration.md has the
+/// method and the measurements behind the defaults.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fruitmesh/core/kdtree.hpp"
+#include "fruitmesh/core/mesh.hpp"
+#include "fruitmesh/core/point_cloud.hpp"
+#include "fruitmesh/register/features.hpp"
+#include "fruitmesh/register/registration.hpp"
+#include "fruitmesh/segment/outliers.hpp"
+#include "fruitmesh/segment/plane.hpp"
+
+namespace fruitmesh {
+
+struct TemplateParams {
+  double dense_spacing_factor = 0.01;    ///< ICP target samples are this share of the diameter
+                                         ///< apart (1.4 mm for the YCB pear's 137 mm): about
+                                         ///< the pixel pitch at 0.6 m, far below the noise
+  double feature_spacing_factor = 0.04;  ///< descriptor voxel, share of the diameter (5.5 mm
+                                         ///< for the pear): ~12 voxels across the fruit's width
+  double pair_spacing_factor = 0.08;     ///< point-pair voting samples, share of the diameter
+                                         ///< (11 mm for the pear). Measured: 0.06 voted twice
+                                         ///< as long and found no more pears, 0.10 found fewer
+  double fpfh_radius_factor = 5.0;       ///< FPFH radius in feature voxels (Open3D's and PCL's
+                                         ///< usual 5): wide enough to see the fruit's bend
+  std::size_t normal_k = 16;             ///< neighbours for scene normals (eqs. 1-2): about a 2
+                                         ///< voxel radius, wide against the noise
+  std::uint64_t seed = 1;                ///< surface sampling seed
+  bool fpfh = true;  ///< compute the template's FPFH: the FPFH detect methods need it, point-pair
+                     ///< voting does not and skips its cost
+};
+
+/// A template mesh prepared for matching: dense surface samples with normals (the ICP target),
+/// a voxel-averaged feature cloud with FPFH, and the sizes every detection parameter is
+/// derived from. Building it costs 30-50 ms for the YCB pear; build once, detect in many scenes.
+class PoseTemplate {
+ public:
+  /// Throws Error for a mesh without faces, with a face index out of range, a non-finite
+  /// vertex, or zero area.
+  explicit PoseTemplate(const Mesh& mesh, const TemplateParams& params = {});
+
+  const KdTree& dense() const { return dense_; }                             ///< template frame
+  const std::vector<Vec3>& dense_normals() const { return dense_normals_; }  ///< outward
+  const std::vector<Vec3>& feature_points() const { return feature_points_; }
+  /// The feature points' kd-tree: the ICP target while a pose is still rough.
+  const KdTree& coarse() const { return coarse_; }
+  const std::vector<Vec3>& feature_normals() const { return feature_normals_; }  ///< outward
+  const std::vector<Fpfh>& features() const { return features_; }  ///< empty unless params.fpfh
+  const PpfModel& pairs() const { return *ppf_; }  ///< point-pair model of the feature points
+  const TemplateParams& params() const { return params_; }
+  double diameter_m() const { return diameter_m_; }  ///< bounding-box diagonal
+  double feature_spacing_m() const { return feature_spacing_m_; }
+  double pair_spacing_m() const { return pair_spacing_m_; }
+  double dense_spacing_m() const { return dense_spacing_m_; }
+  double area_m2() const { return area_m2_; }
+  double radius_m() const { return radius_m_; }  ///< farthest surface point from the centroid
+  Vec3 centroid() const { return centroid_; }    ///< of the solid (of the surface if open)
+  Vec3 long_axis() const { return long_axis_; }  ///< unit first principal axis of the surface
+  Mat3 axes() const { return axes_; }            ///< principal axes, columns, long first
+  Vec3 extents_m() const { return extents_m_; }  ///< surface extent along each of them
+
+ private:
+  TemplateParams params_;
+  KdTree dense_;
+  std::vector<Vec3> dense_normals_;
+  std::vector<Vec3> feature_points_;
+  KdTree coarse_;
+  std::vector<Vec3> feature_normals_;
+  std::vector<Fpfh> features_;
+  std::unique_ptr<PpfModel> ppf_;
+  double diameter_m_ = 0, feature_spacing_m_ = 0, pair_spacing_m_ = 0, dense_spacing_m_ = 0,
+         area_m2_ = 0;
+  Vec3 centroid_ = Vec3::Zero(), long_axis_ = Vec3::UnitX();
+  Mat3 axes_ = Mat3::Identity();
+  Vec3 extents_m_ = Vec3::Zero();
+  double radius_m_ = 0.0;
+};
+
+/// Where pose hypotheses come from (each is then verified by ICP and the points it explains).
+enum class DetectMethod {
+  kPointPairVoting,  ///< PpfModel::vote: measured best on pear piles (docs/registration.md)
+  kFpfhRansac,       ///< FPFH mutual matches, coarse_register with CoarseMethod::kRansac
+  kFpfhMaxClique,    ///< FPFH mutual matches, coarse_register with CoarseMethod::kMaxClique
+};
+
+struct DetectParams {
+  DetectMethod method = DetectMethod::kPointPairVoting;  ///< hypothesis source
+  std::size_t count = 0;             ///< objects wanted; 0 = as many as are found
+  PlaneParams plane;                 ///< table plane (segment module)
+  std::size_t plane_points = 10000;  ///< the plane is fitted to a stride sample of about this
+                                     ///< many points: the table fills most of the view, and
+                                     ///< its fit is as good from a fifth of a VGA frame
+  double margin_sigma = 3.0;      ///< points within max(margin_sigma * plane sigma, margin_floor_m)
+                                  ///< of the plane are table (as segment_fruit cuts)
+  double margin_floor_m = 0.002;  ///< [m] see margin_sigma
+  OutlierParams outliers;         ///< statistical outlier removal above the table
+  bool remove_outliers = false;   ///< run it: off, as it cost 13-20 ms a scene and found no more
+                                  ///< fruit (docs/registration.md); ICP trims flying pixels
+  double cluster_factor = 1.5;    ///< cluster link distance in feature voxels: joins a
+                                  ///< fruit's own points across noise, not separate fruits
+  double explain_factor = 1.5;    ///< a scene point is explained by a posed template within
+                                  ///< this many feature voxels (about 2 noise sigmas at
+                                  ///< 0.6 m plus the voxel's own size)
+  double min_fraction_auto = 0.25;   ///< with count 0, a detection must explain this share of
+                                     ///< the points a fully visible template would give
+  double min_fraction_count = 0.08;  ///< with a count, the floor for a candidate (the count
+                                     ///< then keeps the best)
+  CoarseParams coarse;  ///< FPFH methods: distances replaced by template-derived ones, method
+                        ///< set from `method`
+  IcpParams icp;        ///< method and trim_sigma of every ICP here; its distances (from the
+                        ///< feature voxel; stop below a thousandth of it, far below the noise)
+                        ///< and iteration counts are set by detect_objects
+  double max_free_space_violation = 0.15;  ///< a hypothesis is dropped when more of its
+                                           ///< camera-facing side than this lies in front of
+                                           ///< the observed surface (seen through)
+  std::size_t max_icp_points = 400;        ///< ICP runs on a stride sample of at most this many
+                                           ///< points: a pose's error falls as 1/sqrt(n), far below
+                                           ///< the noise long before this
+  double free_space_factor = 1.5;       ///< "in front of the observed surface" means by more than
+                                        ///< this many feature voxels (the explain distance)
+  double table_factor = 1.5;            ///< "inside the table" means below it by more than this
+                                        ///< many feature voxels
+  double max_table_penetration = 0.02;  ///< and when more of its surface than this lies
+                                        ///< inside the table: fruit rests on the table
+  double score_factor = 0.5;   ///< the refined candidates compete on the points within this
+                               ///< many feature voxels: ~2 sigma of the voxel-averaged noise,
+                               ///< so a pose straddling two fruit gains nothing
+  int refine_iterations = 10;  ///< ICP steps for each refined candidate, from a verified
+                               ///< pose; 15 and 30 found no more pears and cost more
+  int polish_iterations = 5;   ///< final ICP steps of the winner on the dense samples
+  int joint_passes = 2;        ///< joint refinements after the search (each point to the object
+                               ///< explaining it best, each object refitted to its own points)
+  std::size_t refine_candidates = 3;  ///< verified hypotheses given a full ICP
+  int verify_iterations = 6;          ///< ICP steps spent on each coarse hypothesis before the
+                                      ///< best is refined
+  double height_tie_factor = 0.25;    ///< pick order: heights within this share of the
+                                      ///< template's smallest principal extent count as one
+                                      ///< layer, ordered by visibility
+  double voxel_factor = 0.5;          ///< scene voxel for everything after the plane, in feature
+                                      ///< voxels: thins 1 mm pixels where noise exceeds them
+};
+
+/// One object found.
+struct DetectedObject {
+  Mat4 T_camera_model = Mat4::Identity();       ///< template-file coordinates to camera
+  Vec3 centre_camera = Vec3::Zero();            ///< the template's centroid, posed, camera frame
+  Vec3 surface_centroid_camera = Vec3::Zero();  ///< centroid of its explained scene points
+                                                ///< (paper 001's (v, u, q))
+  double fitness = 0.0;  ///< share of the object's scene points paired in the final ICP
+  double rmse_m = 0.0;   ///< final ICP RMSE (along the normals)
+  int icp_iterations = 0;
+  bool converged = false;
+  std::size_t points = 0;         ///< scene points explained (scene voxels)
+  double visible_fraction = 0.0;  ///< explained voxels over those the camera-facing side of
+                                  ///< the posed template occupies, in [0, 1]
+  double height_m = 0.0;          ///< centre above the table plane
+  double axis_sigma_deg = 0.0;    ///< ambiguity of the rotation about the long axis: its
+                                  ///< standard deviation rmse / sqrt(sum J_i^2) with J_i the
+                                  ///< point-to-plane residual's derivative in that angle
+  double axis_constraint = 0.0;   ///< sum J_i^2 about the long axis over the mean about the
+                                  ///< other two axes: ~1 well constrained, ~0 free spin
+  std::size_t cluster = 0;        ///< the cluster it was found in
+  int pick_order = 0;             ///< 1 = pick first
+};
+
+struct DetectResult {
+  std::vector<DetectedObject> objects;  ///< in pick order
+  PlaneResult plane;
+  std::size_t input_points = 0;
+  std::size_t above_plane = 0;  ///< voxels above the table margin, outliers removed
+  std::size_t clusters = 0;
+  std::size_t unexplained = 0;  ///< voxels above the table no object explains
+  std::vector<std::pair<std::string, double>> timings_ms;  ///< stage, milliseconds
+};
+
+/// Finds the template's instances in a camera-frame scene (camera at the origin) on a table.
+/// Objects are ordered for picking: highest above the table first; heights within the tie
+/// band (height_tie_factor) count as one layer, in which the most visible (least occluded)
+/// comes first. Throws Error for an empty scene or when no table plane is found.
+DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
+                            const DetectParams& params = {});
+
+/// Rotation angles (beta, psi, omega) in degrees about x, y, z (paper 001's v, u, q) with
+/// R = Rz(omega) Ry(psi) Rx(beta): fixed-axis x, then y, then z (roll-pitch-yaw). beta and
+/// omega in (-180, 180], psi in [-90, 90].
+Vec3 euler_xyz_deg(const Mat3& R);
+
+}  // namespace fruitmesh

@@ -1,0 +1,728 @@
+#include "fruitmesh/register/pile.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/normals.hpp"
+#include "fruitmesh/segment/clusters.hpp"
+#include "fruitmesh/segment/segment.hpp"
+
+namespace fruitmesh {
+namespace {
+
+Vec3 apply(const Mat4& T, const Vec3& p) {
+  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
+}
+
+Mat4 rigid_inverse(const Mat4& T) {
+  Mat4 inv = Mat4::Identity();
+  const Mat3 Rt = T.topLeftCorner<3, 3>().transpose();
+  inv.topLeftCorner<3, 3>() = Rt;
+  inv.topRightCorner<3, 1>() = -Rt * T.topRightCorner<3, 1>();
+  return inv;
+}
+
+class Clock {
+ public:
+  double ms() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
+        .count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Integer voxel key of a point (21 bits per axis around the origin, enough for +-1 km at 1 mm).
+std::int64_t voxel_key(const Vec3& p, double voxel) {
+  constexpr std::int64_t kOffset = 1 << 20;
+  const auto cell = [&](double x) {
+    return static_cast<std::int64_t>(std::floor(x / voxel)) + kOffset;
+  };
+  return (cell(p.x()) << 42) | (cell(p.y()) << 21) | cell(p.z());
+}
+
+// Points (and normals, when given) averaged per voxel, in order of first appearance.
+struct Voxelized {
+  std::vector<Vec3> points;
+  std::vector<Vec3> normals;
+};
+
+Voxelized voxelize(const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
+                   double voxel) {
+  std::unordered_map<std::int64_t, std::size_t> slot;
+  slot.reserve(points.size());
+  Voxelized out;
+  std::vector<double> count;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto [it, fresh] = slot.try_emplace(voxel_key(points[i], voxel), out.points.size());
+    if (fresh) {
+      out.points.push_back(Vec3::Zero());
+      if (normals) out.normals.push_back(Vec3::Zero());
+      count.push_back(0.0);
+    }
+    out.points[it->second] += points[i];
+    if (normals) out.normals[it->second] += (*normals)[i];
+    count[it->second] += 1.0;
+  }
+  for (std::size_t v = 0; v < out.points.size(); ++v) {
+    out.points[v] /= count[v];
+    if (normals && out.normals[v].norm() > 0.0) out.normals[v].normalize();
+  }
+  return out;
+}
+
+std::size_t occupied_voxels(const std::vector<Vec3>& points, double voxel) {
+  std::unordered_set<std::int64_t> keys;
+  keys.reserve(points.size());
+  for (const Vec3& p : points) keys.insert(voxel_key(p, voxel));
+  return keys.size();
+}
+
+// Area-uniform surface samples, about one per spacing^2, with the face normals.
+void sample_surface(const Mesh& mesh, double spacing, std::uint64_t seed, std::vector<Vec3>& points,
+                    std::vector<Vec3>& normals, double& area) {
+  std::vector<double> cumulative(mesh.faces.size(), 0.0);
+  area = 0.0;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Triangle& t = mesh.faces[f];
+    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]])
+                      .norm();
+    cumulative[f] = area;
+  }
+  if (!(area > 0.0)) throw Error("template mesh has no area");
+  const auto count = static_cast<std::size_t>(std::ceil(area / (spacing * spacing)));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  points.reserve(count);
+  normals.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const double r = uniform(rng) * area;
+    const std::size_t f = static_cast<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
+    const Triangle& t = mesh.faces[std::min(f, mesh.faces.size() - 1)];
+    const Vec3& a = mesh.vertices[t[0]];
+    const Vec3& b = mesh.vertices[t[1]];
+    const Vec3& c = mesh.vertices[t[2]];
+    double u = uniform(rng), v = uniform(rng);
+    if (u + v > 1.0) {
+      u = 1.0 - u;
+      v = 1.0 - v;
+    }
+    const Vec3 n = (b - a).cross(c - a);
+    if (n.norm() == 0.0) continue;  // degenerate face: no direction to give
+    points.push_back(a + u * (b - a) + v * (c - a));
+    normals.push_back(n.normalized());
+  }
+}
+
+// Solid centroid by the divergence theorem; the surface centroid when the mesh encloses none.
+Vec3 mesh_centroid(const Mesh& mesh, const std::vector<Vec3>& samples) {
+  double volume = 0.0;
+  Vec3 moment = Vec3::Zero();
+  for (const Triangle& t : mesh.faces) {
+    const Vec3& a = mesh.vertices[t[0]];
+    const Vec3& b = mesh.vertices[t[1]];
+    const Vec3& c = mesh.vertices[t[2]];
+    const double v = a.dot(b.cross(c)) / 6.0;
+    volume += v;
+    moment += v * (a + b + c) / 4.0;
+  }
+  if (volume > 0.0) return moment / volume;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : samples) mean += p;
+  return mean / static_cast<double>(samples.size());
+}
+
+// Descriptors of a scene point set: voxel-averaged, normals toward the camera, FPFH.
+struct SceneFeatures {
+  std::vector<Vec3> points;
+  std::vector<Vec3> normals;  // toward the camera
+  std::vector<Fpfh> fpfh;     // empty for point-pair voting
+};
+
+SceneFeatures scene_features(const std::vector<Vec3>& points, const PoseTemplate& model,
+                             bool fpfh) {
+  SceneFeatures out;
+  out.points = voxelize(points, nullptr, model.feature_spacing_m()).points;
+  if (out.points.size() < std::max<std::size_t>(model.params().normal_k, 3)) return out;
+  const KdTree tree(out.points);
+  NormalParams normal_params;
+  normal_params.k = model.params().normal_k;
+  out.normals = estimate_normals(tree, normal_params);  // eqs. 1-2
+  if (fpfh) {
+    FeatureParams fp;
+    fp.radius_m = model.params().fpfh_radius_factor * model.feature_spacing_m();
+    out.fpfh = compute_fpfh(tree, out.normals, fp);
+  } else {
+    Voxelized coarse = voxelize(out.points, &out.normals, model.pair_spacing_m());
+    out.points = std::move(coarse.points);
+    out.normals = std::move(coarse.normals);
+  }
+  return out;
+}
+
+// Scene points (camera frame) within `distance` of the template posed by T_model_camera.
+std::vector<std::size_t> explained_points(const std::vector<Vec3>& points, const KdTree& dense,
+                                          const Mat4& T_model_camera, double distance) {
+  std::vector<std::size_t> out;
+  Neighbors nb;  // reused: no allocation per query
+  const double distance_sq = distance * distance;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    dense.knn(apply(T_model_camera, points[i]), 1, nb);
+    if (nb.squared_distances_m2.front() <= distance_sq) {
+      out.push_back(i);
+    }
+  }
+  return out;
+}
+
+// The information sum_i J_i^2 about each principal axis of the template through its centroid,
+// where J_i = n_i . (a x (p_i - c)) is the derivative of a point-to-plane residual in the angle.
+Vec3 rotation_information(const std::vector<Vec3>& model_points, const PoseTemplate& model,
+                          double gate) {
+  Vec3 info = Vec3::Zero();
+  Neighbors nb;
+  const double gate_sq = gate * gate;
+  for (const Vec3& p : model_points) {
+    model.dense().knn(p, 1, nb);
+    if (nb.squared_distances_m2.front() > gate_sq) continue;
+    const Vec3& n = model.dense_normals()[nb.indices.front()];
+    for (int a = 0; a < 3; ++a) {
+      const double j = n.dot(model.axes().col(a).cross(p - model.centroid()));
+      info[a] += j * j;
+    }
+  }
+  return info;
+}
+
+// The nearest observed depth along each viewing direction: a grid over (x / z, y / z) holding
+// the smallest camera z of the scene points in each cell. A posed template whose camera-facing
+// surface lies clearly in front of what the camera saw through that cell cannot be there.
+class DepthGrid {
+ public:
+  DepthGrid(const std::vector<Vec3>& points, double cell_rad) : cell_(cell_rad) {
+    nearest_.reserve(points.size());
+    for (const Vec3& p : points) {
+      if (p.z() <= 0.0) continue;
+      const auto [it, fresh] = nearest_.try_emplace(key(p), p.z());
+      if (!fresh) it->second = std::min(it->second, p.z());
+    }
+  }
+  // The smallest observed z in the point's cell, or 0 when the cell saw nothing.
+  double observed_z(const Vec3& p) const {
+    if (p.z() <= 0.0) return 0.0;
+    const auto it = nearest_.find(key(p));
+    return it == nearest_.end() ? 0.0 : it->second;
+  }
+
+ private:
+  std::int64_t key(const Vec3& p) const {
+    constexpr std::int64_t kOffset = 1 << 30;
+    const auto cell = [&](double t) {
+      return static_cast<std::int64_t>(std::floor(t / cell_)) + kOffset;
+    };
+    return (cell(p.x() / p.z()) << 32) | cell(p.y() / p.z());
+  }
+  double cell_;
+  std::unordered_map<std::int64_t, double> nearest_;
+};
+
+// Share of the template's camera-facing feature points, posed by T_camera_model, that lie
+// more than `tolerance` in front of the observed surface along their viewing ray.
+double free_space_violation(const PoseTemplate& model, const Mat4& T_camera_model,
+                            const DepthGrid& grid, double tolerance) {
+  const Mat3 R = T_camera_model.topLeftCorner<3, 3>();
+  std::size_t facing = 0, violating = 0;
+  for (std::size_t i = 0; i < model.feature_points().size(); ++i) {
+    const Vec3 q = apply(T_camera_model, model.feature_points()[i]);
+    if ((R * model.feature_normals()[i]).dot(-q) <= 0.0) continue;
+    ++facing;
+    const double z = grid.observed_z(q);
+    if (z > 0.0 && z > q.z() + tolerance) ++violating;
+  }
+  return facing == 0 ? 1.0 : static_cast<double>(violating) / static_cast<double>(facing);
+}
+
+// Fills in an object's pose and fit figures from its final ICP and the scene points it
+// explains (camera frame).
+void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>& explained,
+              const PoseTemplate& model, double explain_distance) {
+  o.T_camera_model = rigid_inverse(fine.T_target_source);
+  o.centre_camera = apply(o.T_camera_model, model.centroid());
+  o.fitness = fine.fitness;
+  o.rmse_m = fine.rmse_m;
+  o.icp_iterations = fine.iterations;
+  o.converged = fine.converged;
+  o.points = explained.size();
+  std::vector<Vec3> in_model;
+  Vec3 centroid = Vec3::Zero();
+  for (const Vec3& q : explained) {
+    centroid += q;
+    in_model.push_back(apply(fine.T_target_source, q));
+  }
+  o.surface_centroid_camera = centroid / static_cast<double>(std::max<std::size_t>(1, o.points));
+  const Vec3 info = rotation_information(in_model, model, explain_distance);
+  o.axis_sigma_deg =
+      info[0] > 0.0 ? fine.rmse_m / std::sqrt(info[0]) * 180.0 / std::numbers::pi : 180.0;
+  const double others = 0.5 * (info[1] + info[2]);
+  o.axis_constraint = others > 0.0 ? info[0] / others : 0.0;
+}
+
+struct Candidate {
+  DetectedObject object;
+  std::vector<std::size_t> explained;  // indices into the cluster's remaining points
+  std::size_t score = 0;
+};
+
+// Everything find_one needs that stays fixed over a scene.
+struct SearchContext {
+  const PoseTemplate& model;
+  const DetectParams& params;
+  const CoarseParams& coarse;
+  const IcpParams& icp_fine;
+  const DepthGrid& grid;
+  const Plane& table;
+  double explain_distance;
+  double score_distance;
+  double free_space_tolerance;
+  double table_tolerance;
+};
+
+// A pose is plausible when the camera did not see through its camera-facing side and it does
+// not sink into the table (objects rest on it or on each other).
+bool plausible(const PoseTemplate& model, const Mat4& T_camera_model, const SearchContext& ctx) {
+  if (free_space_violation(model, T_camera_model, ctx.grid, ctx.free_space_tolerance) >
+      ctx.params.max_free_space_violation) {
+    return false;
+  }
+  std::size_t below = 0;
+  for (const Vec3& m : model.feature_points()) {
+    if (ctx.table.signed_distance_m(apply(T_camera_model, m)) < -ctx.table_tolerance) ++below;
+  }
+  return static_cast<double>(below) <=
+         ctx.params.max_table_penetration * static_cast<double>(model.feature_points().size());
+}
+
+// The points of `points` within `radius` of `centre`, by their kd-tree.
+std::vector<std::size_t> near_indices(const KdTree& tree, const Vec3& centre, double radius) {
+  std::vector<std::size_t> out;
+  tree.radius_indices(centre, radius, out);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<Vec3> gather(const std::vector<Vec3>& points, const std::vector<std::size_t>& idx,
+                         std::size_t max_points) {
+  const std::size_t stride =
+      std::max<std::size_t>(1, idx.size() / std::max<std::size_t>(1, max_points));
+  std::vector<Vec3> out;
+  for (std::size_t k = 0; k < idx.size(); k += stride) out.push_back(points[idx[k]]);
+  return out;
+}
+
+// The best pose of one template instance among `points` (camera frame), or score 0.
+// Two poses (T_model_camera) put the template's centre within `distance` and turn it by less
+// than 10 degrees relative to each other: one hypothesis, refined once.
+bool same_pose(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance) {
+  const Mat4 ai = rigid_inverse(a), bi = rigid_inverse(b);
+  const Mat3 d = ai.topLeftCorner<3, 3>().transpose() * bi.topLeftCorner<3, 3>();
+  return (apply(ai, model.centroid()) - apply(bi, model.centroid())).norm() < distance &&
+         Eigen::AngleAxisd(d).angle() < 10.0 * std::numbers::pi / 180.0;
+}
+
+// Milliseconds spent in each part of find_one, summed over calls.
+struct MatchTimes {
+  double features = 0, hypotheses = 0, verify = 0, refine = 0;
+};
+
+Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
+                   const SearchContext& ctx, MatchTimes& times) {
+  const PoseTemplate& model = ctx.model;
+  const DetectParams& p = ctx.params;
+  Candidate best;
+  const bool voting = p.method == DetectMethod::kPointPairVoting;
+  Clock features_clock;
+  const SceneFeatures sf = scene_features(points, model, !voting);
+  times.features += features_clock.ms();
+  if (sf.normals.empty()) return best;
+  Clock hypotheses_clock;
+  // Hypotheses as T_model_scene, the direction ICP runs in (scene points onto the template).
+  std::vector<Mat4> hypotheses;
+  if (voting) {
+    for (const CoarseHypothesis& h : model.pairs().vote(sf.points, sf.normals)) {
+      hypotheses.push_back(rigid_inverse(h.T_target_source));
+    }
+  } else {
+    const std::vector<Correspondence> matches = mutual_matches(sf.fpfh, model.features());
+    for (const CoarseHypothesis& h :
+         coarse_register(sf.points, model.feature_points(), matches, ctx.coarse).hypotheses) {
+      hypotheses.push_back(h.T_target_source);
+    }
+  }
+  times.hypotheses += hypotheses_clock.ms();
+  Clock verify_clock;
+  // Verification: a few ICP steps on the scene points near each hypothesis; a pose that puts
+  // the template where the camera saw through is dropped, the rest scored by points explained.
+  const KdTree scene_tree(sf.points);
+  const double reach = model.radius_m() + ctx.icp_fine.max_distance_m;
+  IcpParams verify = ctx.icp_fine;
+  verify.max_iterations = p.verify_iterations;
+  std::vector<std::pair<std::size_t, Mat4>> verified;
+  for (const Mat4& T : hypotheses) {
+    const std::vector<Vec3> local = gather(
+        sf.points, near_indices(scene_tree, apply(rigid_inverse(T), model.centroid()), reach),
+        p.max_icp_points);
+    if (local.size() < 6) continue;
+    const IcpResult r = icp(local, model.coarse(), model.feature_normals(), T, verify);
+    if (!plausible(model, rigid_inverse(r.T_target_source), ctx)) continue;
+    verified.emplace_back(
+        explained_points(local, model.dense(), r.T_target_source, ctx.explain_distance).size(),
+        r.T_target_source);
+  }
+  std::stable_sort(verified.begin(), verified.end(),
+                   [](const auto& x, const auto& y) { return x.first > y.first; });
+  times.verify += verify_clock.ms();
+  Clock refine_clock;
+  // Refinement, best verified first: full ICP on the nearby scene points only (so neighbours
+  // do not pull) until refine_candidates distinct plausible poses have competed; the winner is
+  // the one explaining most points within the tight score distance.
+  IcpResult fine;
+  std::vector<std::size_t> near;
+  std::size_t best_fine = 0, refined = 0;
+  std::vector<Mat4> tried;
+  for (const auto& [coarse_score, T] : verified) {
+    if (refined == p.refine_candidates) break;
+    if (std::any_of(tried.begin(), tried.end(), [&](const Mat4& other) {
+          return same_pose(model, T, other, ctx.explain_distance);
+        })) {
+      continue;
+    }
+    tried.push_back(T);
+    std::vector<std::size_t> n =
+        near_indices(points_tree, apply(rigid_inverse(T), model.centroid()), reach);
+    const std::vector<Vec3> near_points = gather(points, n, p.max_icp_points);
+    if (near_points.size() < 6) continue;
+    const IcpResult r = icp(near_points, model.coarse(), model.feature_normals(), T, ctx.icp_fine);
+    if (!plausible(model, rigid_inverse(r.T_target_source), ctx)) continue;
+    ++refined;
+    const std::size_t score =
+        explained_points(near_points, model.dense(), r.T_target_source, ctx.score_distance).size();
+    if (score > best_fine) {
+      best_fine = score;
+      fine = r;
+      near = std::move(n);
+    }
+  }
+  if (best_fine == 0) {
+    times.refine += refine_clock.ms();
+    return best;
+  }
+  // The winner polished on the dense samples, whose normals are the true surface's.
+  {
+    const std::vector<Vec3> near_points = gather(points, near, p.max_icp_points);
+    IcpParams polish = ctx.icp_fine;
+    polish.max_iterations = p.polish_iterations;
+    fine = icp(near_points, model.dense(), model.dense_normals(), fine.T_target_source, polish);
+  }
+  times.refine += refine_clock.ms();
+  const std::vector<Vec3> all_near = gather(points, near, near.size());
+  for (std::size_t k :
+       explained_points(all_near, model.dense(), fine.T_target_source, ctx.explain_distance)) {
+    best.explained.push_back(near[k]);
+  }
+  best.score = best.explained.size();
+  std::vector<Vec3> explained;
+  for (std::size_t i : best.explained) explained.push_back(points[i]);
+  describe(best.object, fine, explained, model, ctx.explain_distance);
+  return best;
+}
+
+// Explained voxels over the voxels of the camera-facing side of the posed template.
+double visible_fraction(const DetectedObject& o, const std::vector<Vec3>& explained,
+                        const PoseTemplate& model, double voxel) {
+  std::vector<Vec3> facing;
+  const Mat3 R = o.T_camera_model.topLeftCorner<3, 3>();
+  const std::vector<Vec3>& pts = model.dense().points();
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Vec3 p = apply(o.T_camera_model, pts[i]);
+    if ((R * model.dense_normals()[i]).dot(-p) > 0.0) facing.push_back(p);
+  }
+  const std::size_t expected = occupied_voxels(facing, voxel);
+  if (expected == 0) return 0.0;
+  return std::min(
+      1.0, static_cast<double>(occupied_voxels(explained, voxel)) / static_cast<double>(expected));
+}
+
+// Joint refinement: every point above the table goes to the posed object that explains it
+// best, and each object is refitted to its own points only, so contact points of a neighbour
+// no longer pull it (the greedy search gave them to whichever object was found first).
+void joint_refinement(std::vector<DetectedObject>& objects, const std::vector<Vec3>& above,
+                      const PoseTemplate& model, const SearchContext& ctx, double voxel) {
+  if (objects.size() < 2 || above.empty()) return;
+  const KdTree tree(above);
+  const double reach = model.radius_m() + ctx.explain_distance;
+  IcpParams polish = ctx.icp_fine;  // the poses are close already: a few steps suffice
+  polish.max_iterations = ctx.params.polish_iterations;
+  for (int pass = 0; pass < ctx.params.joint_passes; ++pass) {
+    std::vector<int> owner(above.size(), -1);
+    std::vector<double> owner_sq(above.size(), ctx.explain_distance * ctx.explain_distance);
+    Neighbors nb;
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      const Mat4 T_model_camera = rigid_inverse(objects[k].T_camera_model);
+      for (std::size_t i : near_indices(tree, objects[k].centre_camera, reach)) {
+        model.dense().knn(apply(T_model_camera, above[i]), 1, nb);
+        if (nb.squared_distances_m2.front() < owner_sq[i]) {
+          owner_sq[i] = nb.squared_distances_m2.front();
+          owner[i] = static_cast<int>(k);
+        }
+      }
+    }
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      std::vector<std::size_t> own;
+      for (std::size_t i = 0; i < above.size(); ++i) {
+        if (owner[i] == static_cast<int>(k)) own.push_back(i);
+      }
+      if (own.size() < 6) continue;
+      const IcpResult fine =
+          icp(gather(above, own, ctx.params.max_icp_points), model.dense(), model.dense_normals(),
+              rigid_inverse(objects[k].T_camera_model), polish);
+      const std::vector<Vec3> explained = gather(above, own, own.size());
+      describe(objects[k], fine, explained, model, ctx.explain_distance);
+      objects[k].height_m = ctx.table.signed_distance_m(objects[k].centre_camera);
+      objects[k].visible_fraction = visible_fraction(objects[k], explained, model, voxel);
+    }
+  }
+}
+
+void assign_pick_order(std::vector<DetectedObject>& objects, double tie_m) {
+  std::stable_sort(objects.begin(), objects.end(),
+                   [](const auto& a, const auto& b) { return a.height_m > b.height_m; });
+  // Layers: runs whose heights stay within tie_m of the run's highest member.
+  std::vector<DetectedObject> ordered;
+  for (std::size_t begin = 0; begin < objects.size();) {
+    std::size_t end = begin + 1;
+    while (end < objects.size() && objects[begin].height_m - objects[end].height_m <= tie_m) {
+      ++end;
+    }
+    std::stable_sort(
+        objects.begin() + static_cast<std::ptrdiff_t>(begin),
+        objects.begin() + static_cast<std::ptrdiff_t>(end),
+        [](const auto& a, const auto& b) { return a.visible_fraction > b.visible_fraction; });
+    begin = end;
+  }
+  for (std::size_t i = 0; i < objects.size(); ++i) objects[i].pick_order = static_cast<int>(i) + 1;
+}
+
+}  // namespace
+
+PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
+    : params_(params), dense_({}), coarse_({}) {
+  if (mesh.faces.empty()) throw Error("template mesh has no faces");
+  for (const Triangle& t : mesh.faces) {
+    for (std::uint32_t i : t) {
+      if (i >= mesh.vertices.size()) throw Error("template mesh: face index out of range");
+    }
+  }
+  for (const Vec3& v : mesh.vertices) {
+    if (!v.allFinite()) throw Error("template mesh has a NaN or infinite vertex");
+  }
+  Vec3 lo = mesh.vertices.front(), hi = lo;
+  for (const Vec3& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  diameter_m_ = (hi - lo).norm();
+  if (!(diameter_m_ > 0.0) || !std::isfinite(diameter_m_)) {
+    throw Error("template mesh has no extent");
+  }
+  dense_spacing_m_ = params.dense_spacing_factor * diameter_m_;
+  feature_spacing_m_ = params.feature_spacing_factor * diameter_m_;
+  std::vector<Vec3> points, normals;
+  sample_surface(mesh, dense_spacing_m_, params.seed, points, normals, area_m2_);
+  centroid_ = mesh_centroid(mesh, points);
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Mat3 cov = Mat3::Zero();
+  for (const Vec3& p : points) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+  axes_.col(0) = eig.eigenvectors().col(2);
+  axes_.col(1) = eig.eigenvectors().col(1);
+  axes_.col(2) = axes_.col(0).cross(axes_.col(1));
+  long_axis_ = axes_.col(0);
+  Vec3 lo_axes = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi_axes = -lo_axes;
+  for (const Vec3& q : points) {
+    const Vec3 c = axes_.transpose() * (q - mean);
+    lo_axes = lo_axes.cwiseMin(c);
+    hi_axes = hi_axes.cwiseMax(c);
+  }
+  extents_m_ = hi_axes - lo_axes;
+  for (const Vec3& q : points) radius_m_ = std::max(radius_m_, (q - centroid_).norm());
+  const Voxelized features = voxelize(points, &normals, feature_spacing_m_);
+  feature_points_ = features.points;
+  feature_normals_ = features.normals;
+  coarse_ = KdTree(feature_points_);
+  pair_spacing_m_ = params.pair_spacing_factor * diameter_m_;
+  const Voxelized pair_points = voxelize(features.points, &features.normals, pair_spacing_m_);
+  PpfParams pp;
+  pp.distance_step_m = pair_spacing_m_;
+  pp.cluster_distance_m = pair_spacing_m_;
+  ppf_ = std::make_unique<PpfModel>(pair_points.points, pair_points.normals, pp);
+  dense_ = KdTree(std::move(points));
+  dense_normals_ = std::move(normals);
+  if (params.fpfh) {
+    FeatureParams fp;
+    fp.radius_m = params.fpfh_radius_factor * feature_spacing_m_;
+    features_ = compute_fpfh(coarse_, features.normals, fp);
+  }
+}
+
+DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
+                            const DetectParams& p) {
+  if (scene.empty()) throw Error("scene has no points");
+  if (p.method != DetectMethod::kPointPairVoting && !model.params().fpfh) {
+    throw Error("an FPFH detect method needs a template built with TemplateParams::fpfh");
+  }
+  DetectResult out;
+  out.input_points = scene.size();
+  const double fv = model.feature_spacing_m();
+  const double voxel = p.voxel_factor * fv;
+  const double explain = p.explain_factor * fv;
+  CoarseParams coarse = p.coarse;
+  coarse.method =
+      p.method == DetectMethod::kFpfhMaxClique ? CoarseMethod::kMaxClique : CoarseMethod::kRansac;
+  coarse.inlier_distance_m = 2.0 * fv;
+  coarse.min_edge_m = 0.1 * model.diameter_m();
+  IcpParams icp_fine = p.icp;
+  icp_fine.max_distance_m = 2.5 * fv;
+  icp_fine.min_distance_m = 0.5 * fv;
+  icp_fine.translation_tolerance_m = 1e-3 * fv;
+  icp_fine.rotation_tolerance_rad = 1e-4;
+  icp_fine.max_iterations = p.refine_iterations;
+
+  Clock plane_clock;
+  PointCloud sample;
+  const std::size_t stride = std::max<std::size_t>(1, scene.size() / p.plane_points);
+  for (std::size_t i = 0; i < scene.size(); i += stride) sample.points.push_back(scene.points[i]);
+  out.plane = fit_plane(sample, p.plane);
+  const double margin = std::max(p.margin_sigma * out.plane.sigma_m, p.margin_floor_m);
+  std::vector<Vec3> raised;
+  for (const Vec3& q : scene.points) {
+    if (out.plane.plane.signed_distance_m(q) > margin) raised.push_back(q);
+  }
+  out.timings_ms.emplace_back("plane", plane_clock.ms());
+
+  Clock voxel_clock;
+  PointCloud above;
+  above.points = voxelize(raised, nullptr, voxel).points;
+  if (p.remove_outliers && above.size() > p.outliers.k) {
+    above = select_points(above, remove_statistical_outliers(above, p.outliers).kept);
+  }
+  out.above_plane = above.size();
+  ClusterParams cp;
+  cp.tolerance_m = p.cluster_factor * fv;
+  const ClusterResult clusters = euclidean_clusters(above, cp);
+  out.clusters = clusters.clusters.size();
+  out.timings_ms.emplace_back("voxel_clusters", voxel_clock.ms());
+
+  // A fully visible template seen from above shows about half its surface.
+  const double full_voxels = 0.5 * model.area_m2() / (voxel * voxel);
+  const double floor_fraction = p.count == 0 ? p.min_fraction_auto : p.min_fraction_count;
+  const auto min_points = static_cast<std::size_t>(floor_fraction * full_voxels);
+
+  Clock match_clock;
+  double median_z = 0.0;
+  {
+    std::vector<double> z;
+    for (const Vec3& q : above.points) z.push_back(q.z());
+    if (!z.empty()) {
+      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+      median_z = z[z.size() / 2];
+    }
+  }
+  const DepthGrid grid(scene.points, voxel / std::max(median_z, voxel));
+  MatchTimes times;
+  const SearchContext context{model,
+                              p,
+                              coarse,
+                              icp_fine,
+                              grid,
+                              out.plane.plane,
+                              explain,
+                              p.score_factor * fv,
+                              p.free_space_factor * fv,
+                              p.table_factor * fv};
+  std::vector<std::pair<std::size_t, DetectedObject>> found;  // (score, object)
+
+  for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
+    std::vector<Vec3> remaining;
+    for (std::size_t i : clusters.clusters[c]) remaining.push_back(above.points[i]);
+    while (remaining.size() >= min_points) {
+      const KdTree remaining_tree(remaining);
+      Candidate cand = find_one(remaining, remaining_tree, context, times);
+      if (cand.score < min_points) break;
+      std::vector<Vec3> explained;
+      std::vector<bool> gone(remaining.size(), false);
+      for (std::size_t i : cand.explained) {
+        gone[i] = true;
+        explained.push_back(remaining[i]);
+      }
+      cand.object.cluster = c;
+      cand.object.height_m = out.plane.plane.signed_distance_m(cand.object.centre_camera);
+      cand.object.visible_fraction = visible_fraction(cand.object, explained, model, voxel);
+      found.emplace_back(cand.score, cand.object);
+      std::vector<Vec3> rest;
+      for (std::size_t i = 0; i < remaining.size(); ++i) {
+        if (!gone[i]) rest.push_back(remaining[i]);
+      }
+      remaining = std::move(rest);
+    }
+    out.unexplained += remaining.size();
+  }
+  if (p.count > 0 && found.size() > p.count) {
+    std::stable_sort(found.begin(), found.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t i = p.count; i < found.size(); ++i) out.unexplained += found[i].first;
+    found.resize(p.count);
+  }
+  for (const auto& f : found) out.objects.push_back(f.second);
+  out.timings_ms.emplace_back("features", times.features);
+  out.timings_ms.emplace_back("hypotheses", times.hypotheses);
+  out.timings_ms.emplace_back("verify", times.verify);
+  out.timings_ms.emplace_back("refine", times.refine);
+  out.timings_ms.emplace_back("search", match_clock.ms());
+  Clock joint_clock;
+  joint_refinement(out.objects, above.points, model, context, voxel);
+  out.timings_ms.emplace_back("joint", joint_clock.ms());
+  assign_pick_order(out.objects, p.height_tie_factor * model.extents_m()[2]);
+  return out;
+}
+
+Vec3 euler_xyz_deg(const Mat3& R) {
+  const double to_deg = 180.0 / std::numbers::pi;
+  const double psi = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  double beta = 0.0, omega = 0.0;
+  if (std::fabs(R(2, 0)) < 1.0 - 1e-12) {
+    beta = std::atan2(R(2, 1), R(2, 2));
+    omega = std::atan2(R(1, 0), R(0, 0));
+  } else {  // gimbal lock: only beta - omega (or + omega) is defined; put it all in omega
+    omega = std::atan2(-R(0, 1), R(1, 1));
+  }
+  const auto wrap = [&](double a) { return a * to_deg <= -180.0 ? 180.0 : a * to_deg; };
+  return Vec3(wrap(beta), psi * to_deg, wrap(omega));
+}
+
+}  // namespace fruitmesh

@@ -1,0 +1,161 @@
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "fruitmesh/core/error.hpp"
+#include "fruitmesh/register/registration.hpp"
+
+namespace fruitmesh {
+namespace {
+
+// The rotation taking a unit normal to +x: the reference frame of a point pair (Drost, Sec. 3.3).
+Mat3 to_x_axis(const Vec3& n) {
+  return Eigen::Quaterniond::FromTwoVectors(n, Vec3::UnitX()).toRotationMatrix();
+}
+
+// The angle of a point about the x axis, after the reference point's frame is applied.
+double angle_about_x(const Mat3& R, const Vec3& ref, const Vec3& p) {
+  const Vec3 q = R * (p - ref);
+  return std::atan2(q.z(), q.y());
+}
+
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+}  // namespace
+
+PpfModel::PpfModel(std::vector<Vec3> points, std::vector<Vec3> normals, const PpfParams& params)
+    : params_(params), points_(std::move(points)), normals_(std::move(normals)) {
+  if (points_.size() != normals_.size()) throw Error("point-pair model: sizes differ");
+  if (points_.size() < 2) throw Error("point-pair model: needs at least 2 points");
+  if (!(params_.distance_step_m > 0.0) || params_.angle_bins < 2 || params_.reference_stride == 0) {
+    throw Error("point-pair model: steps must be positive");
+  }
+  for (const Vec3& a : points_) {
+    centre_ += a;
+    for (const Vec3& b : points_) max_distance_m_ = std::max(max_distance_m_, (a - b).norm());
+  }
+  centre_ /= static_cast<double>(points_.size());
+  distance_bins_ = static_cast<std::size_t>(max_distance_m_ / params_.distance_step_m) + 1;
+  const std::size_t half = static_cast<std::size_t>(params_.angle_bins / 2);
+  const std::size_t keys = distance_bins_ * half * half * half;
+  // Counting sort of every ordered pair by key into a compressed row layout.
+  std::vector<std::uint32_t> pair_key;
+  std::vector<Entry> pair_entry;
+  const std::size_t n = points_.size();
+  pair_key.reserve(n * (n - 1));
+  pair_entry.reserve(n * (n - 1));
+  for (std::size_t i = 0; i < n; ++i) {
+    const Mat3 R = to_x_axis(normals_[i]);
+    for (std::size_t j = 0; j < n; ++j) {
+      bool valid = false;
+      const std::uint32_t k = key(points_[i], normals_[i], points_[j], normals_[j], valid);
+      if (i == j || !valid) continue;
+      pair_key.push_back(k);
+      pair_entry.push_back({static_cast<std::uint32_t>(i),
+                            static_cast<float>(angle_about_x(R, points_[i], points_[j]))});
+    }
+  }
+  offsets_.assign(keys + 1, 0);
+  for (std::uint32_t k : pair_key) ++offsets_[k + 1];
+  for (std::size_t k = 0; k < keys; ++k) offsets_[k + 1] += offsets_[k];
+  entries_.resize(pair_entry.size());
+  std::vector<std::uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
+  for (std::size_t e = 0; e < pair_entry.size(); ++e) entries_[fill[pair_key[e]]++] = pair_entry[e];
+}
+
+std::uint32_t PpfModel::key(const Vec3& p1, const Vec3& n1, const Vec3& p2, const Vec3& n2,
+                            bool& valid) const {
+  const Vec3 d = p2 - p1;
+  const double distance = d.norm();
+  valid = distance > 0.0 && distance <= max_distance_m_;
+  if (!valid) return 0;
+  const std::size_t half = static_cast<std::size_t>(params_.angle_bins / 2);
+  const auto angle_bin = [&](double a) {
+    const auto b = static_cast<std::size_t>(a / std::numbers::pi * static_cast<double>(half));
+    return std::min(b, half - 1);
+  };
+  const std::size_t db =
+      std::min(static_cast<std::size_t>(distance / params_.distance_step_m), distance_bins_ - 1);
+  const std::size_t k =
+      ((db * half + angle_bin(angle_between(n1, d))) * half + angle_bin(angle_between(n2, d))) *
+          half +
+      angle_bin(angle_between(n1, n2));
+  return static_cast<std::uint32_t>(k);
+}
+
+std::vector<CoarseHypothesis> PpfModel::vote(const std::vector<Vec3>& points,
+                                             const std::vector<Vec3>& normals) const {
+  if (points.size() != normals.size()) throw Error("point-pair voting: sizes differ");
+  std::vector<CoarseHypothesis> poses;
+  if (points.size() < 2) return poses;
+  const KdTree tree(points);
+  const auto bins = static_cast<std::size_t>(params_.angle_bins);
+  const double bin_width = 2.0 * std::numbers::pi / static_cast<double>(bins);
+  std::vector<std::uint32_t> votes(points_.size() * bins, 0);
+  std::vector<std::size_t> partners;
+  for (std::size_t r = 0; r < points.size(); r += params_.reference_stride) {
+    std::fill(votes.begin(), votes.end(), 0U);
+    const Mat3 R = to_x_axis(normals[r]);
+    tree.radius_indices(points[r], max_distance_m_, partners);
+    for (std::size_t j : partners) {
+      bool valid = false;
+      const std::uint32_t k = key(points[r], normals[r], points[j], normals[j], valid);
+      if (j == r || !valid) continue;
+      const double a_scene = angle_about_x(R, points[r], points[j]);
+      for (std::uint32_t e = offsets_[k]; e < offsets_[k + 1]; ++e) {
+        double theta = a_scene - static_cast<double>(entries_[e].alpha);
+        if (theta < -std::numbers::pi) theta += 2.0 * std::numbers::pi;
+        if (theta >= std::numbers::pi) theta -= 2.0 * std::numbers::pi;
+        const auto b =
+            std::min(static_cast<std::size_t>((theta + std::numbers::pi) / bin_width), bins - 1);
+        ++votes[entries_[e].point * bins + b];
+      }
+    }
+    const auto peak = std::max_element(votes.begin(), votes.end());
+    if (*peak == 0) continue;
+    const auto cell = static_cast<std::size_t>(peak - votes.begin());
+    const std::size_t m = cell / bins;
+    const double theta = -std::numbers::pi + (static_cast<double>(cell % bins) + 0.5) * bin_width;
+    // T_scene_model = T_scene_g^-1 * Rx(theta) * T_model_g (both frames put the point at the
+    // origin with its normal along +x).
+    const Mat3 Rm = to_x_axis(normals_[m]);
+    const Mat3 Rot = R.transpose() * Eigen::AngleAxisd(theta, Vec3::UnitX()).matrix() * Rm;
+    CoarseHypothesis h;
+    h.T_target_source.topLeftCorner<3, 3>() = Rot;
+    h.T_target_source.topRightCorner<3, 1>() = points[r] - Rot * points_[m];
+    h.inliers = *peak;
+    poses.push_back(h);
+  }
+  // Pose clustering: greedy, most votes first; a cluster keeps its best pose, pools votes.
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const auto& a, const auto& b) { return a.inliers > b.inliers; });
+  std::vector<CoarseHypothesis> clusters;
+  for (const CoarseHypothesis& h : poses) {
+    bool merged = false;
+    for (CoarseHypothesis& c : clusters) {
+      const Mat3 dR = c.T_target_source.topLeftCorner<3, 3>().transpose() *
+                      h.T_target_source.topLeftCorner<3, 3>();
+      const Vec3 centre_c = c.T_target_source.topLeftCorner<3, 3>() * centre_ +
+                            c.T_target_source.topRightCorner<3, 1>();
+      const Vec3 centre_h = h.T_target_source.topLeftCorner<3, 3>() * centre_ +
+                            h.T_target_source.topRightCorner<3, 1>();
+      const double dt = (centre_c - centre_h).norm();
+      if (dt < params_.cluster_distance_m &&
+          Eigen::AngleAxisd(dR).angle() < params_.cluster_angle_rad) {
+        c.inliers += h.inliers;
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) clusters.push_back(h);
+  }
+  std::stable_sort(clusters.begin(), clusters.end(),
+                   [](const auto& a, const auto& b) { return a.inliers > b.inliers; });
+  if (clusters.size() > params_.keep) clusters.resize(params_.keep);
+  return clusters;
+}
+
+}  // namespace fruitmesh
