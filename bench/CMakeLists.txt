@@ -10,3 +10,9 @@ add_executable(bench_pipeline bench_pipeline.cpp)
 target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # analytic scan
 target_link_libraries(bench_pipeline PRIVATE fruitmesh::weight benchmark::benchmark)
 fruitmesh_set_warnings(bench_pipeline)
+
+add_executable(bench_volume bench_volume.cpp)
+target_link_libraries(bench_volume PRIVATE fruitmesh::volume benchmark::benchmark)
+target_compile_definitions(bench_volume PRIVATE
+  FRUITMESH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+fruitmesh_set_warnings(bench_volume)

@@ -20,7 +20,7 @@ fruitmesh_add_test(test_core
           core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp
   LIBS fruitmesh::core)
 fruitmesh_add_test(test_volume
-  SOURCES volume/test_exact_volume.cpp
+  SOURCES volume/test_exact_volume.cpp volume/test_tetgen_volume.cpp volume/test_ray_volume.cpp volume/test_mesh_repair.cpp volume/test_audit.cpp
   LIBS fruitmesh::volume)
 fruitmesh_add_test(test_segment
   SOURCES segment/test_plane.cpp segment/test_outliers.cpp segment/test_clusters.cpp

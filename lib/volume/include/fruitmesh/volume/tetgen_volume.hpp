@@ -1,0 +1,64 @@
+#pragma once
+/// \file
+/// The volume of a closed surface mesh as the sum of the tetrahedra TetGen fills it with, and
+/// the tetrahedra themselves for finite-element users (MEDIT .mesh or legacy VTK files).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fruitmesh/core/mesh.hpp"
+
+namespace fruitmesh {
+
+using Tetrahedron = std::array<std::uint32_t, 4>;  ///< node indices
+
+/// A tetrahedral mesh: nodes in metres and tetrahedra as node-index quadruples.
+struct TetMesh {
+  std::vector<Vec3> nodes;        ///< N positions, metres
+  std::vector<Tetrahedron> tets;  ///< T tetrahedra, each positively oriented
+};
+
+struct TetgenParams {
+  /// TetGen quality switches appended to the fixed "pzQ" (tetrahedralise the surface, index
+  /// from zero, print nothing), e.g. "q1.414a1e-8" for radius-edge ratio 1.414 and at most
+  /// 1e-8 m^3 per tetrahedron. Empty by default: the constrained Delaunay tetrahedralisation
+  /// of the surface, the fewest tetrahedra and no Steiner points on the surface unless TetGen
+  /// needs them to recover it, so the sum equals the surface's volume up to rounding. Accepted:
+  /// the mesh-shaping switches q, a, Y, O, S, T, M with their numbers (digits, '.', '/', 'e',
+  /// '-'); switches that print, write files or change the output layout are refused.
+  std::string quality_switches;
+  bool keep_tets = false;  ///< return the tetrahedra; off: they cost 16 bytes each plus 24 per node
+};
+
+struct TetgenResult {
+  double volume_m3 = 0;            ///< sum of tetrahedron volumes (Neumaier compensated sum)
+  std::size_t nodes = 0;           ///< TetGen's output nodes, input vertices included
+  std::size_t tets = 0;            ///< tetrahedra
+  std::size_t steiner_points = 0;  ///< nodes TetGen added beyond the input vertices
+  TetMesh mesh;                    ///< the tetrahedra when params.keep_tets, else empty
+};
+
+/// Tetrahedralises a closed surface with TetGen (libtet, built with TETLIBRARY so that its
+/// failures are exceptions) and sums the tetrahedra. Vertices at one position are passed as
+/// one point, faces that then repeat a vertex (zero volume) are left out, and so are vertices
+/// no face uses. Error, in one line, for an open mesh, bad switches, a self-intersecting
+/// surface (checked with self_intersects() before TetGen runs: libtet 1.5.0 frees its memory
+/// twice when it gives up, so its own refusal would crash), or any other TetGen refusal.
+TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params = {});
+
+/// The tetrahedra as an ASCII MEDIT file (MeshVersionFormatted 2, 1-based indices, reference
+/// 0), read by Gmsh, MEDIT and MMG.
+std::string format_tets_medit(const TetMesh& tets);
+
+/// The tetrahedra as an ASCII legacy VTK unstructured grid (cell type 10), read by ParaView.
+std::string format_tets_vtk(const TetMesh& tets);
+
+/// Writes the tetrahedra atomically, MEDIT for ".mesh" and legacy VTK for ".vtk"; Error for
+/// any other extension (nothing is written then).
+void write_tets(const std::filesystem::path& path, const TetMesh& tets);
+
+}  // namespace fruitmesh

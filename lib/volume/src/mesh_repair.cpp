@@ -1,0 +1,289 @@
+// Every use of CGAL's Polygon Mesh Processing in this module, in one translation unit
+// (DESIGN.md: CGAL-heavy code costs a minute of compile time per file).
+
+#include "fruitmesh/volume/mesh_repair.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <algorithm>
+#include <array>
+#include <iterator>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "face_cleanup.hpp"
+#include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/mesh_topology.hpp"
+
+namespace fruitmesh {
+namespace {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using SurfaceMesh = CGAL::Surface_mesh<Point>;
+using Polygon = std::vector<std::size_t>;
+
+/// A triangle soup in CGAL's terms, for orient_polygon_soup and polygon_soup_to_polygon_mesh.
+struct Soup {
+  std::vector<Point> points;
+  std::vector<Polygon> polygons;
+};
+
+void check_indices(const Mesh& mesh, const char* what) {
+  if (mesh.faces.empty()) throw Error(std::string(what) + ": the mesh has no faces");
+  for (const Triangle& t : mesh.faces) {
+    for (const std::uint32_t v : t) {
+      if (v >= mesh.vertices.size()) {
+        throw Error(std::string(what) + ": a face refers to a vertex the mesh does not have");
+      }
+    }
+  }
+}
+
+bool repeats_vertex(const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }
+
+/// The soup of the given faces, over the vertices they use only.
+Soup make_soup(const Mesh& mesh, const std::vector<Triangle>& faces) {
+  Soup soup;
+  std::vector<std::size_t> index(mesh.vertices.size(), SIZE_MAX);
+  soup.polygons.reserve(faces.size());
+  for (const Triangle& t : faces) {
+    Polygon polygon(3);
+    for (int k = 0; k < 3; ++k) {
+      std::size_t& i = index[t[k]];
+      if (i == SIZE_MAX) {
+        i = soup.points.size();
+        const Vec3& p = mesh.vertices[t[k]];
+        soup.points.emplace_back(p.x(), p.y(), p.z());
+      }
+      polygon[k] = i;
+    }
+    soup.polygons.push_back(std::move(polygon));
+  }
+  return soup;
+}
+
+/// Mirrors lib/reconstruct/src/surface_mesh.hpp's to_mesh (volume sits above reconstruct in
+/// the dependency order and cannot include it): vertices renumbered densely, faces in index
+/// order, so face i of a mesh built from a soup is polygon i.
+Mesh to_mesh(const SurfaceMesh& surface) {
+  Mesh mesh;
+  std::vector<std::uint32_t> index(surface.num_vertices());
+  mesh.vertices.reserve(surface.number_of_vertices());
+  for (const auto v : surface.vertices()) {
+    index[v.idx()] = static_cast<std::uint32_t>(mesh.vertices.size());
+    const Point& p = surface.point(v);
+    mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  mesh.faces.reserve(surface.number_of_faces());
+  for (const auto f : surface.faces()) {
+    Triangle t{};
+    int k = 0;
+    for (const auto v : CGAL::vertices_around_face(surface.halfedge(f), surface)) {
+      if (k < 3) t[k] = index[v.idx()];
+      ++k;
+    }
+    if (k == 3) mesh.faces.push_back(t);
+  }
+  return mesh;
+}
+
+/// Orients the soup consistently (splitting non-manifold vertices) and builds the halfedge
+/// mesh; returns how many points were duplicated to do so. Error when the soup still is no
+/// polygon mesh, which orient_polygon_soup is meant to rule out (checked in release builds,
+/// where CGAL's own precondition is compiled away).
+std::size_t build_surface(Soup& soup, SurfaceMesh& surface, const char* what) {
+  const std::size_t points_before = soup.points.size();
+  PMP::orient_polygon_soup(soup.points, soup.polygons);
+  if (!PMP::is_polygon_soup_a_polygon_mesh(soup.polygons)) {
+    throw Error(std::string(what) + ": the faces cannot be made into a manifold surface");
+  }
+  PMP::polygon_soup_to_polygon_mesh(soup.points, soup.polygons, surface);
+  return soup.points.size() - points_before;
+}
+
+/// True when the corners of b, by position, run the same way round as those of a.
+bool same_orientation(const Mesh& ma, const Triangle& a, const Mesh& mb, const Triangle& b) {
+  for (int k = 0; k < 3; ++k) {
+    if (mb.vertices[b[k]] == ma.vertices[a[0]]) {
+      return mb.vertices[b[(k + 1) % 3]] == ma.vertices[a[1]];
+    }
+  }
+  return true;  // not the same triangle; cannot happen for a soup built face by face
+}
+
+std::array<Point, 3> corners(const SurfaceMesh& surface, SurfaceMesh::Face_index f) {
+  std::array<Point, 3> points;
+  int k = 0;
+  for (const auto v : CGAL::vertices_around_face(surface.halfedge(f), surface)) {
+    if (k < 3) points[k++] = surface.point(v);
+  }
+  return points;
+}
+
+/// Whether two triangles that CGAL reports as intersecting cross other than at corners they
+/// share by position. Splitting a non-manifold vertex leaves faces meeting through two copies
+/// of one point, which CGAL cannot tell from a crossing. With one shared corner p the
+/// intersection is a segment from p, and it leaves p exactly when an edge opposite p meets
+/// the other triangle; with a shared edge the triangles overlap only when coplanar on one side.
+bool faces_cross(const std::array<Point, 3>& a, const std::array<Point, 3>& b) {
+  std::vector<int> shared_a, alone_a, alone_b;
+  for (int i = 0; i < 3; ++i) {
+    (std::find(b.begin(), b.end(), a[i]) != b.end() ? shared_a : alone_a).push_back(i);
+    if (std::find(a.begin(), a.end(), b[i]) == a.end()) alone_b.push_back(i);
+  }
+  if (shared_a.empty()) return true;
+  if (shared_a.size() == 3) return true;  // the same triangle twice
+  const Kernel::Triangle_3 ta(a[0], a[1], a[2]), tb(b[0], b[1], b[2]);
+  if (shared_a.size() == 1) {
+    return CGAL::do_intersect(Kernel::Segment_3(a[alone_a[0]], a[alone_a[1]]), tb) ||
+           CGAL::do_intersect(Kernel::Segment_3(b[alone_b[0]], b[alone_b[1]]), ta);
+  }
+  const Point& p = a[shared_a[0]];
+  const Point& q = a[shared_a[1]];
+  const Point& r = a[alone_a[0]];
+  const Point& s = b[alone_b[0]];
+  return CGAL::coplanar(p, q, r, s) && !CGAL::collinear(p, q, r) &&
+         CGAL::coplanar_orientation(p, q, r, s) == CGAL::POSITIVE;
+}
+
+std::string count_text(std::size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+}  // namespace
+
+bool self_intersects(const Mesh& mesh) {
+  check_indices(mesh, "self-intersection test");
+  std::vector<Triangle> faces;
+  std::set<std::array<Vec3, 3>, bool (*)(const std::array<Vec3, 3>&, const std::array<Vec3, 3>&)>
+      seen([](const std::array<Vec3, 3>& a, const std::array<Vec3, 3>& b) {
+        for (int k = 0; k < 3; ++k) {
+          for (int c = 0; c < 3; ++c) {
+            if (a[k][c] != b[k][c]) return a[k][c] < b[k][c];
+          }
+        }
+        return false;
+      });
+  for (const Triangle& t : mesh.faces) {
+    if (repeats_vertex(t)) continue;
+    std::array<Vec3, 3> corners{mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]};
+    std::sort(corners.begin(), corners.end(), [](const Vec3& a, const Vec3& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    // Two faces on the same three points overlap entirely.
+    if (!seen.insert(corners).second) return true;
+    faces.push_back(t);
+  }
+  if (faces.empty()) return false;
+  Soup soup = make_soup(mesh, faces);
+  // Points at one position are one point for intersection purposes.
+  PMP::repair_polygon_soup(soup.points, soup.polygons);
+  if (soup.polygons.empty()) return false;
+  SurfaceMesh surface;
+  build_surface(soup, surface, "self-intersection test");
+  if (!PMP::does_self_intersect(surface)) return false;
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  PMP::self_intersections(surface, std::back_inserter(pairs));
+  for (const auto& [f, g] : pairs) {
+    if (f == g || faces_cross(corners(surface, f), corners(surface, g))) return true;
+  }
+  return false;
+}
+
+RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
+  check_indices(mesh, "repair");
+  RepairResult result;
+  auto record = [&result](const char* kind, std::size_t count, std::string description) {
+    if (count > 0) result.changes.push_back({kind, count, std::move(description)});
+  };
+  const MeshTopology input_topology = analyze_topology(mesh);
+
+  const WeldResult welded = weld_coincident_vertices(mesh);
+  record("weld", welded.merged_vertices,
+         count_text(welded.merged_vertices, "vertex", "vertices") +
+             " merged into an earlier vertex at the same position");
+
+  const detail::FaceCleanup cleanup = detail::clean_faces(welded.mesh.faces, false);
+  const std::vector<Triangle>& faces = cleanup.faces;
+  record("degenerate_faces", cleanup.degenerate,
+         count_text(cleanup.degenerate, "face", "faces") + " using one vertex twice dropped");
+  record("cancelling_faces", cleanup.cancelling,
+         count_text(cleanup.cancelling, "face", "faces") +
+             " in pairs on the same vertices in opposite directions (zero-volume fins) dropped");
+  record("duplicate_faces", cleanup.duplicate,
+         count_text(cleanup.duplicate, "face", "faces") +
+             " repeating an earlier face in the same direction dropped");
+  if (faces.empty()) throw Error("repair: no face is left after dropping degenerate faces");
+
+  Soup soup = make_soup(welded.mesh, faces);
+  SurfaceMesh surface;
+  const std::size_t split = build_surface(soup, surface, "repair");
+  record("split_non_manifold_vertices", split,
+         count_text(split, "vertex", "vertices") +
+             " duplicated so that every vertex has one fan of faces");
+
+  // Holes: one border halfedge per boundary cycle, with the cycle's length.
+  std::vector<std::pair<SurfaceMesh::Halfedge_index, std::size_t>> holes;
+  std::vector<bool> visited(surface.number_of_halfedges(), false);
+  for (const auto h : surface.halfedges()) {
+    if (!surface.is_border(h) || visited[h.idx()]) continue;
+    std::size_t length = 0;
+    for (auto g = h; !visited[g.idx()]; g = surface.next(g)) {
+      visited[g.idx()] = true;
+      ++length;
+    }
+    holes.emplace_back(h, length);
+  }
+  std::size_t filled = 0, patch_faces = 0;
+  for (const auto& [h, length] : holes) {
+    if (length > params.max_hole_edges) {
+      ++result.holes_left;
+      continue;
+    }
+    std::vector<SurfaceMesh::Face_index> patch;
+    PMP::triangulate_hole(surface, h, std::back_inserter(patch));
+    ++filled;
+    patch_faces += patch.size();
+  }
+  record("holes_filled", filled,
+         count_text(filled, "hole", "holes") + " of at most " +
+             std::to_string(params.max_hole_edges) + " edges filled with " +
+             count_text(patch_faces, "face", "faces"));
+
+  // Outward: PMP's nesting-aware orientation needs a closed surface free of self-intersections;
+  // otherwise a closed surface is turned inside out as a whole if its volume is negative.
+  if (CGAL::is_closed(surface)) {
+    if (!PMP::does_self_intersect(surface)) {
+      PMP::orient_to_bound_a_volume(surface);
+    } else if (PMP::volume(surface) < 0) {
+      PMP::reverse_face_orientations(surface);
+    }
+  }
+
+  result.mesh = to_mesh(surface);
+  std::size_t flipped = 0;
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (!same_orientation(welded.mesh, faces[i], result.mesh, result.mesh.faces[i])) ++flipped;
+  }
+  record("faces_flipped", flipped,
+         count_text(flipped, "face", "faces") +
+             " reversed to agree with their neighbours and "
+             "face outward");
+  record("unreferenced_vertices", input_topology.unreferenced_vertices,
+         count_text(input_topology.unreferenced_vertices, "vertex", "vertices") +
+             " no face used dropped");
+  return result;
+}
+
+}  // namespace fruitmesh

@@ -1,0 +1,127 @@
+// Self-intersection on boxes that overlap or not, and repair of a mesh with every defect the
+// audit names: split vertices, a flipped face, a small hole, degenerate and duplicate faces.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/primitives.hpp"
+#include "fruitmesh/volume/exact_volume.hpp"
+#include "fruitmesh/volume/mesh_repair.hpp"
+#include "test_support.hpp"
+
+namespace fruitmesh {
+namespace {
+
+/// `a` and a copy of `b` moved by `offset`, as one mesh of two components.
+Mesh merge(const Mesh& a, const Mesh& b, const Vec3& offset) {
+  Mesh out = a;
+  const auto base = static_cast<std::uint32_t>(out.vertices.size());
+  for (const Vec3& v : b.vertices) out.vertices.push_back(v + offset);
+  for (const Triangle& t : b.faces) out.faces.push_back({t[0] + base, t[1] + base, t[2] + base});
+  return out;
+}
+
+std::size_t change_count(const RepairResult& r, const std::string& kind) {
+  const auto it = std::find_if(r.changes.begin(), r.changes.end(),
+                               [&](const RepairChange& c) { return c.kind == kind; });
+  return it == r.changes.end() ? 0 : it->count;
+}
+
+TEST(SelfIntersects, OverlappingBoxesDoAndSeparateOnesDoNot) {
+  const Mesh box = make_box(0.02, 0.02, 0.02);
+  EXPECT_TRUE(self_intersects(merge(box, box, Vec3(0.01, 0.013, 0.007))));
+  EXPECT_FALSE(self_intersects(merge(box, box, Vec3(0.05, 0, 0))));
+  EXPECT_FALSE(self_intersects(make_icosphere(0.03, 3)));
+  // Boxes sharing a face's plane but not its interior touch without crossing.
+  EXPECT_FALSE(self_intersects(merge(box, box, Vec3(0.02, 0.03, 0))));
+  // One face twice overlaps itself entirely.
+  Mesh doubled = box;
+  doubled.faces.push_back(box.faces.front());
+  EXPECT_TRUE(self_intersects(doubled));
+  EXPECT_THROW(self_intersects(Mesh{}), Error);
+}
+
+TEST(RepairMesh, WeldsFlipsFillsAndDropsEachCounted) {
+  const Mesh sphere = make_icosphere(0.03, 3);
+  const double volume = exact_volume_m3(sphere);
+  // A triangle soup (three vertices per face, as an STL exporter would write), one face
+  // reversed, one face removed (a 3-edge hole), one face repeated and one degenerate.
+  Mesh broken;
+  for (const Triangle& t : sphere.faces) {
+    const auto base = static_cast<std::uint32_t>(broken.vertices.size());
+    for (const std::uint32_t v : t) broken.vertices.push_back(sphere.vertices[v]);
+    broken.faces.push_back({base, base + 1, base + 2});
+  }
+  std::swap(broken.faces[10][1], broken.faces[10][2]);
+  broken.faces.erase(broken.faces.begin() + 500);
+  broken.faces.push_back(broken.faces[20]);
+  broken.faces.push_back({0, 0, 1});
+
+  const RepairResult r = repair_mesh(broken);
+  EXPECT_EQ(change_count(r, "weld"), broken.vertices.size() - sphere.vertices.size());
+  EXPECT_EQ(change_count(r, "faces_flipped"), 1u);
+  EXPECT_EQ(change_count(r, "holes_filled"), 1u);
+  EXPECT_EQ(change_count(r, "duplicate_faces"), 1u);
+  EXPECT_EQ(change_count(r, "degenerate_faces"), 1u);
+  EXPECT_EQ(r.holes_left, 0u);
+  for (const RepairChange& c : r.changes) EXPECT_FALSE(c.description.empty()) << c.kind;
+
+  const MeshTopology t = analyze_topology(r.mesh);
+  EXPECT_TRUE(t.closed && t.manifold && t.oriented);
+  EXPECT_EQ(t.genus, 0);
+  EXPECT_EQ(r.mesh.faces.size(), sphere.faces.size());
+  // The removed face was flat and its hole is three edges: the patch is that very triangle.
+  constexpr double kSameVolumeRelTol = 1e-12;
+  EXPECT_NEAR(exact_volume_m3(r.mesh), volume, kSameVolumeRelTol * volume);
+}
+
+TEST(RepairMesh, TurnsAnInsideOutMeshOutwardAndLeavesLargeHoles) {
+  Mesh inverted = make_icosphere(0.03, 2);
+  for (Triangle& t : inverted.faces) std::swap(t[1], t[2]);
+  const RepairResult r = repair_mesh(inverted);
+  EXPECT_EQ(change_count(r, "faces_flipped"), inverted.faces.size());
+  EXPECT_GT(exact_volume_m3(r.mesh), 0);
+
+  // Cutting the sphere in half leaves a rim of many edges: not a small hole.
+  Mesh half = make_icosphere(0.03, 3);
+  std::erase_if(half.faces, [&](const Triangle& f) { return half.vertices[f[0]].z() > 0; });
+  RepairParams params;
+  params.max_hole_edges = 16;
+  const RepairResult open = repair_mesh(half, params);
+  EXPECT_EQ(open.holes_left, 1u);
+  EXPECT_EQ(change_count(open, "holes_filled"), 0u);
+  EXPECT_FALSE(analyze_topology(open.mesh).closed);
+}
+
+TEST(RepairMesh, ClosesTheYcbPearsCoincidentVertices) {
+  const auto meshes = test::ycb_meshes();
+  const auto pear = std::find_if(meshes.begin(), meshes.end(), [](const auto& p) {
+    return p.string().find("016_pear") != std::string::npos;
+  });
+  if (pear == meshes.end()) GTEST_SKIP() << "shared/data/ycb is not beside this checkout";
+  const Mesh mesh = read_mesh(*pear).mesh;
+  const RepairResult r = repair_mesh(mesh);
+  // shared/data/ycb/README.md: two pairs of coincident vertices, 4 degenerate faces once
+  // welded.
+  EXPECT_EQ(change_count(r, "weld"), 2u);
+  EXPECT_EQ(change_count(r, "degenerate_faces"), 4u);
+  // ... and two pairs of faces on the same vertices in opposite directions, zero-volume fins
+  // that overlap themselves until they are dropped.
+  EXPECT_EQ(change_count(r, "cancelling_faces"), 4u);
+  EXPECT_TRUE(self_intersects(mesh));
+  EXPECT_FALSE(self_intersects(r.mesh));
+  const MeshTopology t = analyze_topology(r.mesh);
+  EXPECT_TRUE(t.closed && t.oriented && t.manifold) << "boundary " << t.boundary_edges;
+  // Dropping the slivers removes no volume: each has two corners at one position.
+  constexpr double kSliverRelTol = 1e-12;
+  const double before = exact_volume_m3(mesh);
+  EXPECT_NEAR(exact_volume_m3(r.mesh), before, kSliverRelTol * before);
+}
+
+}  // namespace
+}  // namespace fruitmesh
