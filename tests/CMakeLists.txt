@@ -37,7 +37,7 @@ fruitmesh_add_test(test_cli
   LIBS fruitmesh::core)
 add_dependencies(test_cli fruitmesh)
 fruitmesh_add_test(test_reconstruct
-  SOURCES reconstruct/test_convex_hull.cpp
+  SOURCES reconstruct/test_convex_hull.cpp reconstruct/test_surface.cpp
   LIBS fruitmesh::reconstruct)
 fruitmesh_add_test(test_weight
   SOURCES weight/test_models.cpp weight/test_estimate.cpp weight/test_batch.cpp

@@ -8,7 +8,9 @@ add_executable(fruitmesh
   cmd_batch.cpp
   cmd_calibrate.cpp
   cmd_evaluate.cpp
-  cmd_register.cpp)
+  cmd_register.cpp
+  cmd_reconstruct.cpp
+  cmd_compare.cpp)
 target_link_libraries(fruitmesh PRIVATE
   fruitmesh::core fruitmesh::volume fruitmesh::rig fruitmesh::weight fruitmesh::register CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(fruitmesh PRIVATE FRUITMESH_VERSION="${PROJECT_VERSION}")

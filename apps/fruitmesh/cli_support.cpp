@@ -11,7 +11,10 @@ void print_json(const Json& json) {
 }
 
 void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
-  command.add_option("--method", o.method, "mirror-hull (paper 000, default) or hull");
+  command.add_option("--method", o.method,
+                     "mirror-hull (paper 000, default), hull, alpha, mirror-alpha, wrap, "
+                     "mirror-wrap, poisson, mirror-poisson, afront, mirror-afront or heightfield "
+                     "(docs/strategies.md)");
   command
       .add_option("--sor-alpha", o.sor_alpha,
                   "Statistical outlier band, sigmas (eqs. 1-3; default 3)")

@@ -15,5 +15,7 @@ void register_calibrate(CLI::App& root);
 void register_evaluate(CLI::App& root);
 void register_scan(CLI::App& root);
 void register_register(CLI::App& root);
+void register_reconstruct(CLI::App& root);
+void register_compare(CLI::App& root);
 
 }  // namespace fruitmesh::cli

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   fruitmesh::cli::register_evaluate(app);
   fruitmesh::cli::register_scan(app);
   fruitmesh::cli::register_register(app);
+  fruitmesh::cli::register_reconstruct(app);
+  fruitmesh::cli::register_compare(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

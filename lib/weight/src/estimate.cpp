@@ -1,6 +1,7 @@
 #include "fruitmesh/weight/estimate.hpp"
 
 #include <chrono>
+#include <utility>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
@@ -29,13 +30,84 @@ Vec3 transform_point(const Mat4& T, const Vec3& p) {
 }  // namespace
 
 VolumeMethod volume_method_from_name(const std::string& name) {
-  if (name == "hull") return VolumeMethod::kHull;
-  if (name == "mirror-hull") return VolumeMethod::kMirrorHull;
-  throw Error("unknown method '" + name + "' (expected mirror-hull or hull)");
+  for (const VolumeMethod method : all_volume_methods()) {
+    if (name == volume_method_name(method)) return method;
+  }
+  throw Error("unknown method '" + name +
+              "' (expected mirror-hull, hull, alpha, mirror-alpha, wrap, mirror-wrap, poisson, "
+              "mirror-poisson, afront, mirror-afront or heightfield)");
 }
 
 const char* volume_method_name(VolumeMethod method) {
-  return method == VolumeMethod::kHull ? "hull" : "mirror-hull";
+  switch (method) {
+    case VolumeMethod::kHull:
+      return "hull";
+    case VolumeMethod::kMirrorHull:
+      return "mirror-hull";
+    case VolumeMethod::kAlpha:
+      return "alpha";
+    case VolumeMethod::kMirrorAlpha:
+      return "mirror-alpha";
+    case VolumeMethod::kWrap:
+      return "wrap";
+    case VolumeMethod::kMirrorWrap:
+      return "mirror-wrap";
+    case VolumeMethod::kPoisson:
+      return "poisson";
+    case VolumeMethod::kMirrorPoisson:
+      return "mirror-poisson";
+    case VolumeMethod::kAfront:
+      return "afront";
+    case VolumeMethod::kMirrorAfront:
+      return "mirror-afront";
+    case VolumeMethod::kHeightfield:
+      return "heightfield";
+  }
+  return "unknown";
+}
+
+std::vector<VolumeMethod> all_volume_methods() {
+  std::vector<VolumeMethod> methods;
+  for (int k = 0; k <= static_cast<int>(VolumeMethod::kHeightfield); ++k) {
+    methods.push_back(static_cast<VolumeMethod>(k));
+  }
+  return methods;
+}
+
+SurfaceMethod surface_method_of(VolumeMethod method) {
+  switch (method) {
+    case VolumeMethod::kHull:
+    case VolumeMethod::kMirrorHull:
+      return SurfaceMethod::kHull;
+    case VolumeMethod::kAlpha:
+    case VolumeMethod::kMirrorAlpha:
+      return SurfaceMethod::kAlpha;
+    case VolumeMethod::kWrap:
+    case VolumeMethod::kMirrorWrap:
+      return SurfaceMethod::kWrap;
+    case VolumeMethod::kPoisson:
+    case VolumeMethod::kMirrorPoisson:
+      return SurfaceMethod::kPoisson;
+    case VolumeMethod::kAfront:
+    case VolumeMethod::kMirrorAfront:
+      return SurfaceMethod::kAfront;
+    case VolumeMethod::kHeightfield:
+      return SurfaceMethod::kHeightfield;
+  }
+  return SurfaceMethod::kHull;
+}
+
+bool uses_mirror_completion(VolumeMethod method) {
+  switch (method) {
+    case VolumeMethod::kMirrorHull:
+    case VolumeMethod::kMirrorAlpha:
+    case VolumeMethod::kMirrorWrap:
+    case VolumeMethod::kMirrorPoisson:
+    case VolumeMethod::kMirrorAfront:
+      return true;
+    default:
+      return false;
+  }
 }
 
 EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params) {
@@ -56,23 +128,45 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   const FruitFrame frame = timed(timings, "frame", [&] {
     return compute_fruit_frame(fruit, segment.plane.plane, params.frame);
   });
-  std::vector<Vec3> hull_input;
-  if (params.method == VolumeMethod::kMirrorHull) {
+  // The surface's input in the fruit frame: the plane is z = z_plane_m, normal +z.
+  FruitPoints input;
+  input.table_normal = Vec3::UnitZ();
+  input.table_offset_m = frame.z_plane_m;
+  const Mat3 R = frame.T_camera_fruit.topLeftCorner<3, 3>();
+  input.viewpoint = -R.transpose() * frame.T_camera_fruit.topRightCorner<3, 1>();
+  if (uses_mirror_completion(params.method)) {
     const MirrorResult mirror =
         timed(timings, "complete", [&] { return mirror_complete(frame, params.mirror); });
     result.completion_iterations = mirror.iterations;
     result.completion_converged = mirror.converged;
     result.completion_plane = mirror.plane == MirrorPlane::kRim ? "rim" : "paper";
-    hull_input = mirror.completed.points;
+    input.points = mirror.completed.points;
+    input.observed = mirror.original_points;
+    input.mirror_normal = mirror.plane_normal;
   } else {
-    hull_input = frame.cloud.points;
+    input.points = frame.cloud.points;
   }
-  const HullResult hull =
-      timed(timings, "hull", [&] { return convex_hull(hull_input, params.hull); });
+  Mesh mesh;
+  double volume_m3 = 0;
+  const SurfaceMethod surface_method = surface_method_of(params.method);
+  if (surface_method == SurfaceMethod::kHull) {
+    const HullResult hull =
+        timed(timings, "hull", [&] { return convex_hull(input.points, params.hull); });
+    mesh = hull.mesh;
+    volume_m3 = hull.volume_m3;
+    result.watertight = hull.watertight;
+  } else {
+    SurfaceResult surface = timed(timings, surface_method_name(surface_method), [&] {
+      return reconstruct_surface(surface_method, input, params.surface);
+    });
+    if (!surface.ok) throw Error(surface.failure);
+    mesh = std::move(surface.mesh);
+    volume_m3 = surface.volume_m3;
+    result.watertight = surface.watertight;
+  }
 
-  result.mesh_camera = hull.mesh;
+  result.mesh_camera = std::move(mesh);
   for (Vec3& v : result.mesh_camera.vertices) v = transform_point(frame.T_camera_fruit, v);
-  result.watertight = hull.watertight;
   result.z_plane_m = frame.z_plane_m;
   result.aabb_min = frame.aabb_min;
   result.aabb_max = frame.aabb_max;
@@ -80,7 +174,7 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   result.other_clusters = segment.other_clusters;
 
   FruitFeatures& f = result.features;
-  f.volume_cm3 = hull.volume_m3 * kCubicMetresToCm3;
+  f.volume_cm3 = volume_m3 * kCubicMetresToCm3;
   f.depth_m = frame.origin_camera.z();
   const Vec3 extent = frame.aabb_max - frame.aabb_min;
   f.aabb_x_m = extent.x();

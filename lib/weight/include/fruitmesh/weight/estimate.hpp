@@ -13,20 +13,38 @@
 #include "fruitmesh/core/point_cloud.hpp"
 #include "fruitmesh/frame/fruit_frame.hpp"
 #include "fruitmesh/reconstruct/convex_hull.hpp"
+#include "fruitmesh/reconstruct/surface.hpp"
 #include "fruitmesh/segment/segment.hpp"
 #include "fruitmesh/weight/features.hpp"
 
 namespace fruitmesh {
 
-/// How the closed surface is made from the fruit's points.
+/// How the closed surface is made from the fruit's points: a strategy of
+/// fruitmesh/reconstruct/surface.hpp, on the observed points alone or after the paper's mirror
+/// completion (Sec. IV-B). docs/strategies.md compares them.
 enum class VolumeMethod {
-  kHull,        ///< convex hull of the observed points alone
-  kMirrorHull,  ///< the paper: mirror completion (Sec. IV-B), then the convex hull
+  kHull,           ///< convex hull of the observed points alone
+  kMirrorHull,     ///< the paper: mirror completion, then the convex hull
+  kAlpha,          ///< regularized alpha shape of the observed points
+  kMirrorAlpha,    ///< mirror completion, then the alpha shape
+  kWrap,           ///< alpha wrap of the observed points
+  kMirrorWrap,     ///< mirror completion, then the alpha wrap
+  kPoisson,        ///< Poisson reconstruction of the observed points
+  kMirrorPoisson,  ///< mirror completion, then Poisson
+  kAfront,         ///< advancing front of the observed points, holes filled
+  kMirrorAfront,   ///< mirror completion, then the advancing front
+  kHeightfield,    ///< the observed surface's columns down to the table plane
 };
 
-/// "hull" or "mirror-hull"; Error naming the methods for any other name.
+/// "hull", "mirror-hull", "alpha", "mirror-alpha", "wrap", "mirror-wrap", "poisson",
+/// "mirror-poisson", "afront", "mirror-afront", "heightfield"; Error naming them otherwise.
 VolumeMethod volume_method_from_name(const std::string& name);
 const char* volume_method_name(VolumeMethod method);
+/// Every method, in the order of the enum.
+std::vector<VolumeMethod> all_volume_methods();
+/// The surface strategy of a method, and whether the mirror completion runs first.
+SurfaceMethod surface_method_of(VolumeMethod method);
+bool uses_mirror_completion(VolumeMethod method);
 
 /// The segmentation's defaults, with thinning at 0.7 mm: the SR300's spacing at 0.35 m, so
 /// closer views (0.45 mm apart at 0.25 m) drop to it and cost what a 0.35 m view does, with the
@@ -46,6 +64,7 @@ struct EstimateParams {
   MirrorParams mirror;
   HullParams hull{.thin_cell_m = 1.5e-3};  ///< 1.5 mm cells: the hull's time falls by a
                                            ///< third at 0.35 m for ~0.2% of volume
+  SurfaceParams surface;  ///< the other strategies' rules (all relative to the point spacing)
 };
 
 struct EstimateResult {
@@ -65,7 +84,9 @@ struct EstimateResult {
 };
 
 /// Runs the chain on one cloud (camera frame, metres). Throws Error for input the stages
-/// refuse (no plane, nothing above it, too few fruit points, a degenerate hull).
+/// refuse (no plane, nothing above it, too few fruit points, a degenerate hull) and, for the
+/// strategies other than the hull, with the strategy's failure reason when it made no closed
+/// surface.
 EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params = {});
 
 }  // namespace fruitmesh

@@ -1,0 +1,91 @@
+// fruitmesh reconstruct INPUT --method NAME [--complete mirror|none] --out MESH: one view's
+// fruit segmented as estimate does, closed by one strategy, written in the camera frame.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/weight/estimate.hpp"
+
+namespace fruitmesh::cli {
+namespace {
+
+struct ReconstructOptions {
+  std::string input;
+  std::string method = "hull";
+  std::string complete = "mirror";
+  std::string out;
+  bool json = false;
+};
+
+void run_reconstruct(const ReconstructOptions& o) {
+  EstimateParams params;
+  const std::string name = o.complete == "mirror" ? "mirror-" + o.method : o.method;
+  params.method = volume_method_from_name(name);
+  mesh_format_from_path(o.out);  // refuse a bad extension before the work
+
+  Stopwatch total;
+  const PointCloud cloud = load_view(o.input);
+  EstimateResult result;
+  try {
+    result = estimate_fruit(cloud, params);
+  } catch (const Error& e) {
+    throw Error(o.input + ": " + e.what());
+  }
+  write_mesh(o.out, result.mesh_camera);
+  const double ms = total.elapsed_ms();
+  if (!o.json) {
+    std::printf("%s: %s, volume %.3f cm^3, watertight %s, %zu vertices, %zu faces, %.1f ms\n",
+                o.input.c_str(), name.c_str(), result.features.volume_cm3,
+                yes_no(result.watertight), result.mesh_camera.num_vertices(),
+                result.mesh_camera.num_faces(), ms);
+    std::printf("  mesh: %s\n", o.out.c_str());
+    return;
+  }
+  Json j;
+  j["method"] = o.method;
+  j["complete"] = o.complete;
+  j["volume_cm3"] = result.features.volume_cm3;
+  j["watertight"] = result.watertight;
+  j["vertices"] = result.mesh_camera.num_vertices();
+  j["faces"] = result.mesh_camera.num_faces();
+  j["points"] = {{"input", result.points.input},
+                 {"plane", result.points.plane},
+                 {"fruit", result.points.fruit}};
+  j["completion_plane"] = result.completion_plane;
+  j["out"] = o.out;
+  Json timings;
+  for (const auto& [stage, stage_ms] : result.timings_ms) timings[stage] = stage_ms;
+  timings["total"] = ms;
+  j["timings_ms"] = timings;
+  print_json(j);
+}
+
+}  // namespace
+
+void register_reconstruct(CLI::App& root) {
+  auto o = std::make_shared<ReconstructOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "reconstruct", "Closed fruit mesh from one view by one strategy (docs/strategies.md)");
+  cmd->add_option("INPUT", o->input,
+                  "Cloud (.ply .pcd .xyz) in the camera frame, or a 16-bit depth .png with its "
+                  "intrinsics .json beside it")
+      ->required();
+  cmd->add_option("--method", o->method, "hull (default), alpha, wrap, poisson or afront")
+      ->check(CLI::IsMember({"hull", "alpha", "wrap", "poisson", "afront"}));
+  cmd->add_option("--complete", o->complete,
+                  "mirror: paper 000's mirror completion first (default); none: observed points")
+      ->check(CLI::IsMember({"mirror", "none"}));
+  cmd->add_option("--out", o->out, "Mesh to write (.ply .obj .off .stl; camera frame, metres)")
+      ->required();
+  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
+  cmd->callback([o] { run_reconstruct(*o); });
+}
+
+}  // namespace fruitmesh::cli
