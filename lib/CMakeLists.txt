@@ -1,5 +1,6 @@
 # One target per module, in dependency order (DESIGN.md); a module links only those above it.
 add_subdirectory(core)
+add_subdirectory(cgal_bridge)
 add_subdirectory(volume)
 add_subdirectory(segment)
 add_subdirectory(frame)

@@ -13,7 +13,7 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/core/voxel.hpp"
-#include "surface_mesh.hpp"
+#include "fruitmesh/detail/surface_mesh.hpp"
 
 namespace fruitmesh {
 namespace {

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "surface_backends.hpp"
-#include "surface_mesh.hpp"
+#include "fruitmesh/detail/surface_mesh.hpp"
 
 namespace fruitmesh::detail {
 namespace {

@@ -23,14 +23,16 @@
 #include "face_cleanup.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/detail/surface_mesh.hpp"
 
 namespace fruitmesh {
 namespace {
 
 namespace PMP = CGAL::Polygon_mesh_processing;
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using SurfaceMesh = CGAL::Surface_mesh<Point>;
+using detail::Kernel;
+using detail::Point;
+using detail::SurfaceMesh;
+using detail::to_mesh;
 using Polygon = std::vector<std::size_t>;
 
 /// A triangle soup in CGAL's terms, for orient_polygon_soup and polygon_soup_to_polygon_mesh.
@@ -71,31 +73,6 @@ Soup make_soup(const Mesh& mesh, const std::vector<Triangle>& faces) {
     soup.polygons.push_back(std::move(polygon));
   }
   return soup;
-}
-
-/// Mirrors lib/reconstruct/src/surface_mesh.hpp's to_mesh (volume sits above reconstruct in
-/// the dependency order and cannot include it): vertices renumbered densely, faces in index
-/// order, so face i of a mesh built from a soup is polygon i.
-Mesh to_mesh(const SurfaceMesh& surface) {
-  Mesh mesh;
-  std::vector<std::uint32_t> index(surface.num_vertices());
-  mesh.vertices.reserve(surface.number_of_vertices());
-  for (const auto v : surface.vertices()) {
-    index[v.idx()] = static_cast<std::uint32_t>(mesh.vertices.size());
-    const Point& p = surface.point(v);
-    mesh.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  mesh.faces.reserve(surface.number_of_faces());
-  for (const auto f : surface.faces()) {
-    Triangle t{};
-    int k = 0;
-    for (const auto v : CGAL::vertices_around_face(surface.halfedge(f), surface)) {
-      if (k < 3) t[k] = index[v.idx()];
-      ++k;
-    }
-    if (k == 3) mesh.faces.push_back(t);
-  }
-  return mesh;
 }
 
 /// Orients the soup consistently (splitting non-manifold vertices) and builds the halfedge

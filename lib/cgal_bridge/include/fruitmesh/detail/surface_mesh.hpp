@@ -1,7 +1,9 @@
 #pragma once
 // The one conversion point between fruitmesh::Mesh and CGAL::Surface_mesh (docs/
-// architecture.md): every CGAL algorithm of this module reads and writes Surface_mesh, and
-// only this header turns it into the library's mesh type and back.
+// architecture.md): every CGAL algorithm of the modules that use CGAL (reconstruct, volume)
+// reads and writes Surface_mesh, and only this header turns it into the library's mesh type.
+// Header-only and private to those modules (target fruitmesh::cgal_bridge): CGAL stays out of
+// every public header.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -16,10 +18,12 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using SurfaceMesh = CGAL::Surface_mesh<Point>;
 
-/// Vertices renumbered densely in Surface_mesh order; faces as their halfedge cycles.
+/// Vertices renumbered densely in Surface_mesh order; faces as their halfedge cycles, in face
+/// index order (so face i of a mesh built from a polygon soup is polygon i).
 inline Mesh to_mesh(const SurfaceMesh& surface) {
   Mesh mesh;
-  std::vector<std::uint32_t> index(surface.num_vertices() + surface.number_of_removed_vertices());
+  // num_vertices() counts removed vertices too: every index a vertex can have.
+  std::vector<std::uint32_t> index(surface.num_vertices());
   mesh.vertices.reserve(surface.number_of_vertices());
   for (const auto v : surface.vertices()) {
     index[v.idx()] = static_cast<std::uint32_t>(mesh.vertices.size());
