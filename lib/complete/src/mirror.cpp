@@ -61,6 +61,46 @@ double contact_z(const std::vector<Vec3>& points, const Vec3& point, const Vec3&
   return z[static_cast<std::size_t>(rank)];
 }
 
+std::size_t sector_of(const Vec3& p, int sectors) {
+  const double turn = (std::atan2(p.y(), p.x()) + std::numbers::pi) / (2.0 * std::numbers::pi);
+  return std::min(static_cast<std::size_t>(turn * sectors), static_cast<std::size_t>(sectors - 1));
+}
+
+// Least squares over three unknowns by their normal equations: add (row, value) pairs, then
+// solve; a non-finite solution means the rows do not span the three unknowns.
+class LeastSquares3 {
+ public:
+  void add(const Vec3& row, double value) {
+    normal_matrix_ += row * row.transpose();
+    rhs_ += row * value;
+  }
+  Vec3 solve() const { return normal_matrix_.ldlt().solve(rhs_); }
+
+ private:
+  Mat3 normal_matrix_ = Mat3::Zero();
+  Vec3 rhs_ = Vec3::Zero();
+};
+
+// The mirror about the rim plane lowered to the widest ring, images below the table clamped
+// onto it (rim_mirror_complete, once the rim is known).
+MirrorResult mirror_about_rim(const PointCloud& cloud, double z_plane_m, const RimPlane& rim) {
+  // z - b x - c y = a + drop has the normal (-b, -c, 1).
+  const double a = rim.widest_z_at_origin();
+  MirrorResult result = finish(cloud, Vec3(0.0, 0.0, a), Vec3(-rim.b, -rim.c, 1.0).normalized());
+  for (std::size_t i = result.original_points; i < result.completed.size(); ++i) {
+    double& z = result.completed.points[i].z();
+    if (z > z_plane_m) {
+      z = z_plane_m;
+      ++result.clamped_points;
+    }
+  }
+  result.plane = MirrorPlane::kRim;
+  result.z_middle_m = a;
+  result.gap_m = 0.0;
+  result.converged = true;
+  return result;
+}
+
 }  // namespace
 
 MirrorResult mirror_complete(const PointCloud& cloud, double z_plane_m,
@@ -112,9 +152,8 @@ MirrorResult mirror_complete(const PointCloud& cloud, double z_plane_m,
   if (params.standing_rule) {
     // The paper's plane at the centroid (x = y = 0): n . ((0, 0, z) - P1) = 0 with n.x = 0.
     const double z_paper = p1.z() + normal.y() * p1.y() / normal.z();
-    if (fit_rim_plane(cloud, params.rim).a > z_paper) {
-      return rim_mirror_complete(cloud, z_plane_m, params.rim);
-    }
+    const RimPlane rim = fit_rim_plane(cloud, params.rim);
+    if (rim.a > z_paper) return mirror_about_rim(cloud, z_plane_m, rim);
   }
   MirrorResult result = finish(cloud, p1, normal);
   result.z_middle_m = z_mid;
@@ -123,32 +162,6 @@ MirrorResult mirror_complete(const PointCloud& cloud, double z_plane_m,
   result.converged = converged;
   return result;
 }
-
-namespace {
-
-std::size_t sector_of(const Vec3& p, int sectors) {
-  const double turn = (std::atan2(p.y(), p.x()) + std::numbers::pi) / (2.0 * std::numbers::pi);
-  return std::min(static_cast<std::size_t>(turn * sectors), static_cast<std::size_t>(sectors - 1));
-}
-
-// Least-squares fit of d = d0 + alpha u + beta u^2 over (u, d) pairs; the constant absorbs the
-// rim radius's own noise (each sector's rim is its outermost, so noisiest, point).
-bool fit_quadratic(const std::vector<std::pair<double, double>>& samples, double& alpha,
-                   double& beta) {
-  Mat3 normal_matrix = Mat3::Zero();
-  Vec3 rhs = Vec3::Zero();
-  for (const auto& [u, d] : samples) {
-    const Vec3 row(1.0, u, u * u);
-    normal_matrix += row * row.transpose();
-    rhs += row * d;
-  }
-  const Vec3 coefficients = normal_matrix.ldlt().solve(rhs);
-  alpha = coefficients(1);
-  beta = coefficients(2);
-  return coefficients.allFinite();
-}
-
-}  // namespace
 
 RimPlane fit_rim_plane(const PointCloud& cloud, const RimParams& params) {
   const int sectors = params.sectors;
@@ -162,15 +175,16 @@ RimPlane fit_rim_plane(const PointCloud& cloud, const RimParams& params) {
   // The farthest point from the vertical axis in each sector of the azimuth about the origin.
   std::vector<double> best_radius(static_cast<std::size_t>(sectors), -1.0);
   std::vector<std::size_t> best_index(static_cast<std::size_t>(sectors), 0);
+  std::vector<std::size_t> sector(cloud.size());
   double z_min = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Vec3& p = cloud.points[i];
     z_min = std::min(z_min, p.z());
     const double radius = std::hypot(p.x(), p.y());
-    const std::size_t sector = sector_of(p, sectors);
-    if (radius > best_radius[sector]) {
-      best_radius[sector] = radius;
-      best_index[sector] = i;
+    sector[i] = sector_of(p, sectors);
+    if (radius > best_radius[sector[i]]) {
+      best_radius[sector[i]] = radius;
+      best_index[sector[i]] = i;
     }
   }
   RimPlane plane;
@@ -180,15 +194,10 @@ RimPlane fit_rim_plane(const PointCloud& cloud, const RimParams& params) {
   if (plane.rim.size() < 3) {
     throw Error("rim plane: the cloud's silhouette fills fewer than 3 sectors");
   }
-  // Least squares z = a + b x + c y: the 3x3 normal equations.
-  Mat3 normal_matrix = Mat3::Zero();
-  Vec3 rhs = Vec3::Zero();
-  for (const Vec3& p : plane.rim) {
-    const Vec3 row(1.0, p.x(), p.y());
-    normal_matrix += row * row.transpose();
-    rhs += row * p.z();
-  }
-  const Vec3 abc = normal_matrix.ldlt().solve(rhs);
+  // Least squares z = a + b x + c y.
+  LeastSquares3 plane_fit;
+  for (const Vec3& p : plane.rim) plane_fit.add(Vec3(1.0, p.x(), p.y()), p.z());
+  const Vec3 abc = plane_fit.solve();
   if (!abc.allFinite()) throw Error("rim plane: the rim points are collinear");
   plane.a = abc(0);
   plane.b = abc(1);
@@ -205,24 +214,30 @@ RimPlane fit_rim_plane(const PointCloud& cloud, const RimParams& params) {
   // steepest band): a point u above the rim is narrower than the rim by
   // d(u) = ((u + drop)^2 - drop^2) / (2 rho) = (drop / rho) u + u^2 / (2 rho),
   // so a fit d = d0 + alpha u + beta u^2 over the band above the rim gives
-  // drop = alpha / (2 beta).
+  // drop = alpha / (2 beta); the constant d0 absorbs the rim radius's own noise (each
+  // sector's rim is its outermost, so noisiest, point).
   const double band_m = params.band_fraction * std::max(0.0, plane.a - z_min);
-  std::vector<std::pair<double, double>> samples;
-  for (const Vec3& p : cloud.points) {
+  LeastSquares3 profile_fit;
+  std::size_t band_points = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Vec3& p = cloud.points[i];
     const double u = plane.z_at(p.x(), p.y()) - p.z();
     if (u < 0.0 || u > band_m) continue;
-    samples.emplace_back(u, best_radius[sector_of(p, sectors)] - std::hypot(p.x(), p.y()));
+    profile_fit.add(Vec3(1.0, u, u * u), best_radius[sector[i]] - std::hypot(p.x(), p.y()));
+    ++band_points;
   }
   // A meridian flatter than max_meridian_radius rim radii is taken as straight (a cone), so
   // nothing says the profile turns; without this, beta -> 0 sends the drop to infinity.
   double rim_radius = 0.0;
-  for (const Vec3& p : plane.rim) rim_radius += std::hypot(p.x(), p.y());
+  for (const double r : best_radius) rim_radius += std::max(r, 0.0);
   rim_radius /= static_cast<double>(plane.rim.size());
   const double min_beta = 1.0 / (2.0 * params.max_meridian_radius * rim_radius);
-  double alpha = 0, beta = 0;
-  if (samples.size() >= params.min_band_points && fit_quadratic(samples, alpha, beta) &&
-      alpha > 0.0 && beta > min_beta) {
-    plane.widest_drop_m = std::min(alpha / (2.0 * beta), band_m);
+  if (band_points >= params.min_band_points) {
+    const Vec3 profile = profile_fit.solve();
+    const double alpha = profile(1), beta = profile(2);
+    if (profile.allFinite() && alpha > 0.0 && beta > min_beta) {
+      plane.widest_drop_m = std::min(alpha / (2.0 * beta), band_m);
+    }
   }
   return plane;
 }
@@ -230,22 +245,7 @@ RimPlane fit_rim_plane(const PointCloud& cloud, const RimParams& params) {
 MirrorResult rim_mirror_complete(const PointCloud& cloud, double z_plane_m,
                                  const RimParams& params) {
   check_cloud(cloud, z_plane_m, "rim mirror completion");
-  const RimPlane rim = fit_rim_plane(cloud, params);
-  // The rim plane lowered to the widest ring: z - b x - c y = a + drop, normal (-b, -c, 1).
-  const double a = rim.widest_z_at_origin();
-  MirrorResult result = finish(cloud, Vec3(0.0, 0.0, a), Vec3(-rim.b, -rim.c, 1.0).normalized());
-  for (std::size_t i = result.original_points; i < result.completed.size(); ++i) {
-    double& z = result.completed.points[i].z();
-    if (z > z_plane_m) {
-      z = z_plane_m;
-      ++result.clamped_points;
-    }
-  }
-  result.plane = MirrorPlane::kRim;
-  result.z_middle_m = a;
-  result.gap_m = 0.0;
-  result.converged = true;
-  return result;
+  return mirror_about_rim(cloud, z_plane_m, fit_rim_plane(cloud, params));
 }
 
 MirrorResult mirror_complete(const FruitFrame& frame, const MirrorParams& params) {

@@ -24,8 +24,8 @@
 #include <unordered_set>
 #include <vector>
 
-#include "surface_backends.hpp"
 #include "fruitmesh/detail/surface_mesh.hpp"
+#include "surface_backends.hpp"
 
 namespace fruitmesh::detail {
 namespace {

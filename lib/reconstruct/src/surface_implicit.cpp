@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "surface_backends.hpp"
 #include "fruitmesh/detail/surface_mesh.hpp"
+#include "surface_backends.hpp"
 
 namespace fruitmesh::detail {
 namespace {

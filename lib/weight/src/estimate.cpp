@@ -33,9 +33,11 @@ VolumeMethod volume_method_from_name(const std::string& name) {
   for (const VolumeMethod method : all_volume_methods()) {
     if (name == volume_method_name(method)) return method;
   }
-  throw Error("unknown method '" + name +
-              "' (expected mirror-hull, hull, alpha, mirror-alpha, wrap, mirror-wrap, poisson, "
-              "mirror-poisson, afront, mirror-afront or heightfield)");
+  std::string expected;
+  for (const VolumeMethod method : all_volume_methods()) {
+    expected += (expected.empty() ? "" : ", ") + std::string(volume_method_name(method));
+  }
+  throw Error("unknown method '" + name + "' (expected one of " + expected + ")");
 }
 
 const char* volume_method_name(VolumeMethod method) {
@@ -115,7 +117,7 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   auto& timings = result.timings_ms;
   const SegmentResult segment =
       timed(timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment); });
-  PointCloud fruit = segment.fruit;
+  PointCloud fruit = segment.fruit;  // smoothing moves the points, keeping colours and normals
   if (params.smoothing_k > 0) {
     // The segmentation's neighbour search serves when it went deep enough.
     fruit.points = timed(timings, "smooth", [&] {
@@ -150,9 +152,9 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   double volume_m3 = 0;
   const SurfaceMethod surface_method = surface_method_of(params.method);
   if (surface_method == SurfaceMethod::kHull) {
-    const HullResult hull =
+    HullResult hull =
         timed(timings, "hull", [&] { return convex_hull(input.points, params.hull); });
-    mesh = hull.mesh;
+    mesh = std::move(hull.mesh);
     volume_m3 = hull.volume_m3;
     result.watertight = hull.watertight;
   } else {
