@@ -17,7 +17,7 @@ endfunction()
 fruitmesh_add_test(test_core
   SOURCES core/test_cloud_io.cpp core/test_mesh_io.cpp core/test_depth_image.cpp
           core/test_mesh_topology.cpp core/test_file_io.cpp core/test_primitives.cpp
-          core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp
+          core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp core/test_png.cpp
   LIBS fruitmesh::core)
 fruitmesh_add_test(test_volume
   SOURCES volume/test_exact_volume.cpp volume/test_tetgen_volume.cpp volume/test_ray_volume.cpp volume/test_mesh_repair.cpp volume/test_audit.cpp
@@ -50,5 +50,5 @@ add_dependencies(test_register fruitmesh)
 fruitmesh_add_test(test_rig
   SOURCES rig/test_render.cpp rig/test_noise.cpp rig/test_view_output.cpp rig/test_scene.cpp
           rig/test_synthetic.cpp rig/test_model_io.cpp rig/test_scan.cpp
-  LIBS fruitmesh::rig fruitmesh::volume nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  LIBS fruitmesh::rig fruitmesh::volume nlohmann_json::nlohmann_json)
 add_dependencies(test_rig fruitmesh)

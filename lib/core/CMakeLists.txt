@@ -13,10 +13,11 @@ fruitmesh_add_module(core
     src/pcd.cpp
     src/ply.cpp
     src/point_cloud.cpp
+    src/png.cpp
     src/primitives.cpp
     src/stl.cpp
     src/voxel.cpp
     src/xyz.cpp
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_features(fruitmesh_core PUBLIC cxx_std_20)

@@ -13,4 +13,4 @@ fruitmesh_add_module(rig
     src/synthetic.cpp
     src/view_output.cpp
   PUBLIC fruitmesh::core
-  PRIVATE embree nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  PRIVATE embree nlohmann_json::nlohmann_json JPEG::JPEG)

@@ -1,14 +1,15 @@
 // Texture-aware model loading: the YCB OBJ+MTL+JPEG meshes, and a small OBJ with a PNG
-// texture whose colours are known, sampled at known texture coordinates.
+// texture whose colours are known, sampled at known texture coordinates; unreadable textures
+// refused with the file named.
 
 #include <gtest/gtest.h>
 
 #include <memory>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/core/png.hpp"
 #include "fruitmesh/rig/model.hpp"
 #include "fruitmesh/rig/render.hpp"
 #include "test_support.hpp"
@@ -21,12 +22,12 @@ using fruitmesh::test::write_text;
 
 /// A 2x2 texture: red, green (top row), blue, white (bottom row).
 void write_texture(const std::filesystem::path& png) {
-  cv::Mat image(2, 2, CV_8UC3);
-  image.at<cv::Vec3b>(0, 0) = {0, 0, 255};
-  image.at<cv::Vec3b>(0, 1) = {0, 255, 0};
-  image.at<cv::Vec3b>(1, 0) = {255, 0, 0};
-  image.at<cv::Vec3b>(1, 1) = {255, 255, 255};
-  ASSERT_TRUE(cv::imwrite(png.string(), image));
+  PngImage image;
+  image.width = 2;
+  image.height = 2;
+  image.channels = 3;
+  image.bytes = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
+  write_file_atomically(png, encode_png(image));
 }
 
 /// A closed tetrahedron whose faces all map to one texel area (u, v).
@@ -88,6 +89,40 @@ TEST(ModelIo, MissingTextureOrBadIndexIsAnError) {
   // No mtllib: geometry only, flat colour.
   write_text(dir / "c.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n");
   EXPECT_FALSE(load_fruit_model(dir / "c.obj").appearance.textured());
+}
+
+TEST(ModelIo, UnreadableTexturesAreErrorsNamingTheFile) {
+  TempDir dir;
+  write_text(dir / "a.obj", tetrahedron_obj(0.5, 0.5));
+  const auto message_for = [&](const std::string& texture, const std::string& bytes) {
+    write_text(dir / texture, bytes);
+    write_text(dir / "m.mtl", "newmtl a\nmap_Kd " + texture + "\n");
+    testing::internal::CaptureStderr();
+    std::string message;
+    try {
+      load_fruit_model(dir / "a.obj");
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << texture;  // libpng, libjpeg silent
+    return message;
+  };
+  EXPECT_NE(message_for("t.gif", "GIF89a")
+                .find((dir / "t.gif").string() + ": texture image is neither PNG nor JPEG"),
+            std::string::npos);
+  write_texture(dir / "t.png");
+  const std::string png = fruitmesh::test::read_text(dir / "t.png");
+  EXPECT_NE(message_for("half.png", png.substr(0, png.size() / 2))
+                .find((dir / "half.png").string() + ": corrupt or truncated PNG"),
+            std::string::npos);
+  const auto meshes = fruitmesh::test::ycb_meshes();
+  if (meshes.empty()) return;
+  const std::string jpeg =
+      fruitmesh::test::read_text(meshes.front().parent_path() / "texture_map.jpg");
+  ASSERT_FALSE(jpeg.empty());
+  EXPECT_NE(message_for("half.jpg", jpeg.substr(0, jpeg.size() / 2))
+                .find((dir / "half.jpg").string() + ": cannot read the texture JPEG"),
+            std::string::npos);
 }
 
 }  // namespace

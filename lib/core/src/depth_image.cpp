@@ -3,13 +3,12 @@
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
+#include "fruitmesh/core/png.hpp"
 #include "parse_util.hpp"
 
 namespace fruitmesh {
@@ -34,6 +33,12 @@ int optional_size(const nlohmann::json& json, const char* key, const std::string
 }
 
 constexpr std::uint32_t kMaxSide = 16384;  ///< no depth camera comes near this many pixels a side
+
+/// zlib's fastest level, rows Sub-filtered, run-length strategy: OpenCV's default, with which
+/// depth images were written before (the same bytes). On rendered 640x480 views it takes about
+/// 1 ms a view, where libpng's defaults take 4 at level 1 (files a quarter larger) or 6.5 at
+/// level 6 (1 % smaller).
+constexpr PngEncodeParams kDepthPngEncoding{.compression_level = 1, .sub_filter_rle = true};
 
 std::uint32_t read_be32(std::string_view bytes, std::size_t at) {
   std::uint32_t v = 0;
@@ -136,31 +141,21 @@ std::string format_intrinsics(const Intrinsics& in) {
 DepthImage decode_depth_png(std::string_view png_bytes, const Intrinsics& intrinsics,
                             const std::string& name) {
   check_png_structure(png_bytes, name);
-  const cv::Mat buffer(1, static_cast<int>(png_bytes.size()), CV_8U,
-                       const_cast<char*>(png_bytes.data()));
-  cv::Mat image;
-  try {
-    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    image.release();
-  }
-  if (image.empty()) throw Error(name + ": corrupt or truncated PNG");
-  if (image.type() != CV_16UC1) throw Error(name + ": depth PNG must be 16-bit single-channel");
-  if ((intrinsics.width && intrinsics.width != image.cols) ||
-      (intrinsics.height && intrinsics.height != image.rows)) {
-    throw Error(name + ": image is " + std::to_string(image.cols) + "x" +
-                std::to_string(image.rows) + " but the intrinsics say " +
+  const PngImage image =
+      decode_png(png_bytes, name, PngLayout::kGrey16Exact, static_cast<int>(kMaxSide));
+  if ((intrinsics.width && intrinsics.width != image.width) ||
+      (intrinsics.height && intrinsics.height != image.height)) {
+    throw Error(name + ": image is " + std::to_string(image.width) + "x" +
+                std::to_string(image.height) + " but the intrinsics say " +
                 std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height));
   }
   DepthImage depth;
   depth.intrinsics = intrinsics;
-  depth.intrinsics.width = image.cols;
-  depth.intrinsics.height = image.rows;
-  depth.pixels.resize(static_cast<std::size_t>(image.cols) * image.rows);
-  for (int v = 0; v < image.rows; ++v) {
-    const auto* row = image.ptr<std::uint16_t>(v);
-    std::copy(row, row + image.cols,
-              depth.pixels.begin() + static_cast<std::ptrdiff_t>(v) * image.cols);
+  depth.intrinsics.width = image.width;
+  depth.intrinsics.height = image.height;
+  depth.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
+  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {  // PNG samples are big-endian
+    depth.pixels[i] = static_cast<std::uint16_t>(image.bytes[2 * i] << 8 | image.bytes[2 * i + 1]);
   }
   return depth;
 }
@@ -192,12 +187,16 @@ void write_depth_image(const std::filesystem::path& png, const std::filesystem::
       depth.pixels.size() != static_cast<std::size_t>(in.width) * in.height) {
     throw Error(png.string() + ": depth image size does not match its pixels");
   }
-  const cv::Mat image(in.height, in.width, CV_16UC1,
-                      const_cast<std::uint16_t*>(depth.pixels.data()));
-  std::vector<unsigned char> encoded;
-  if (!cv::imencode(".png", image, encoded)) throw_file_error(png, "cannot encode PNG");
-  write_file_atomically(
-      png, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
+  PngImage image;
+  image.width = in.width;
+  image.height = in.height;
+  image.bit_depth = 16;
+  image.bytes.resize(2 * depth.pixels.size());
+  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
+    image.bytes[2 * i] = static_cast<std::uint8_t>(depth.pixels[i] >> 8);
+    image.bytes[2 * i + 1] = static_cast<std::uint8_t>(depth.pixels[i] & 0xff);
+  }
+  write_file_atomically(png, encode_png(image, kDepthPngEncoding));
   write_file_atomically(json, format_intrinsics(in));
 }
 

@@ -1,13 +1,18 @@
 // Fruit models: core's mesh reader for the geometry; for OBJ, a second pass over the file for
 // what core's reader passes over (vt, the corners' vt indices, mtllib) and the MTL's map_Kd
-// texture, read with OpenCV. Faces are fan-split exactly as core splits them, so texture face
-// f belongs to mesh face f.
+// texture, a PNG (core's decoder) or a JPEG (libjpeg, as the YCB meshes have). Faces are
+// fan-split exactly as core splits them, so texture face f belongs to mesh face f.
+
+// jpeglib.h uses FILE and size_t without including their headers.
+// clang-format off
+#include <cstdio>
+#include <jpeglib.h>
+// clang-format on
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <csetjmp>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,6 +20,7 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/core/png.hpp"
 #include "fruitmesh/rig/model.hpp"
 
 namespace fruitmesh::rig {
@@ -134,31 +140,134 @@ std::filesystem::path map_kd_of(const std::filesystem::path& mtl) {
   return {};
 }
 
+/// GPUs take textures up to 16384 pixels a side (GL_MAX_TEXTURE_SIZE); a texture file claiming
+/// more is refused before its pixels (800 MB of RGB at this size) are allocated.
+constexpr int kMaxTextureSide = 16384;
+
+/// libjpeg's error manager and where its errors jump to. libjpeg's default would print and
+/// exit; warnings, which mean damaged data libjpeg would patch over, are errors here too.
+struct JpegErrors {
+  jpeg_error_mgr manager;  ///< first, so that libjpeg's pointer to it is a pointer to this
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX];
+};
+
+[[noreturn]] void on_jpeg_error(j_common_ptr jpeg) {
+  auto* errors = reinterpret_cast<JpegErrors*>(jpeg->err);
+  errors->manager.format_message(jpeg, errors->message);
+  std::longjmp(errors->jump, 1);
+}
+
+void on_jpeg_message(j_common_ptr jpeg, int level) {
+  if (level < 0) on_jpeg_error(jpeg);  // a warning; higher levels are trace output
+}
+
+void print_nothing(j_common_ptr) {}
+
+// The two functions below call libjpeg, whose errors longjmp to their setjmp: they hold no C++
+// object with a destructor, and the buffers they fill are allocated by the caller.
+
+/// Reads the header and asks for RGB output (libjpeg converts YCbCr and grey); the output size
+/// in `width`, `height`.
+bool read_jpeg_header(jpeg_decompress_struct* jpeg, JpegErrors* errors, std::string_view bytes,
+                      int* width, int* height) {
+  if (setjmp(errors->jump)) return false;
+  jpeg_create_decompress(jpeg);
+  jpeg_mem_src(jpeg, reinterpret_cast<const unsigned char*>(bytes.data()),
+               static_cast<unsigned long>(bytes.size()));
+  jpeg_read_header(jpeg, TRUE);
+  jpeg->out_color_space = JCS_RGB;
+  jpeg_calc_output_dimensions(jpeg);
+  *width = static_cast<int>(jpeg->output_width);
+  *height = static_cast<int>(jpeg->output_height);
+  return true;
+}
+
+/// Decodes every row into `pixels` (width * height), through the one-row buffer `row`.
+bool read_jpeg_pixels(jpeg_decompress_struct* jpeg, JpegErrors* errors, JSAMPROW row,
+                      Rgb8* pixels) {
+  if (setjmp(errors->jump)) return false;
+  jpeg_start_decompress(jpeg);
+  if (jpeg->output_components != 3) {  // libjpeg's contract for JCS_RGB; `row` holds 3 a pixel
+    std::snprintf(errors->message, sizeof errors->message, "%d output components, not 3",
+                  jpeg->output_components);
+    return false;
+  }
+  const std::size_t width = jpeg->output_width;
+  while (jpeg->output_scanline < jpeg->output_height) {
+    Rgb8* out = pixels + static_cast<std::size_t>(jpeg->output_scanline) * width;
+    jpeg_read_scanlines(jpeg, &row, 1);
+    for (std::size_t x = 0; x < width; ++x) out[x] = {row[3 * x], row[3 * x + 1], row[3 * x + 2]};
+  }
+  jpeg_finish_decompress(jpeg);
+  return true;
+}
+
+/// Owns libjpeg's decompressor; destroying one that was never created is harmless.
+struct JpegDecompressor {
+  jpeg_decompress_struct jpeg{};
+  JpegErrors errors{};
+  JpegDecompressor() {
+    jpeg.err = jpeg_std_error(&errors.manager);
+    errors.manager.error_exit = on_jpeg_error;
+    errors.manager.emit_message = on_jpeg_message;
+    errors.manager.output_message = print_nothing;
+  }
+  ~JpegDecompressor() { jpeg_destroy_decompress(&jpeg); }
+  JpegDecompressor(const JpegDecompressor&) = delete;
+  JpegDecompressor& operator=(const JpegDecompressor&) = delete;
+};
+
+Texture decode_jpeg_texture(std::string_view bytes, const std::filesystem::path& image_path) {
+  JpegDecompressor decompressor;
+  const auto damaged = [&] {
+    throw_file_error(image_path, std::string("cannot read the texture JPEG (") +
+                                     decompressor.errors.message + ")");
+  };
+  Texture texture;
+  if (!read_jpeg_header(&decompressor.jpeg, &decompressor.errors, bytes, &texture.width,
+                        &texture.height)) {
+    damaged();
+  }
+  if (texture.width > kMaxTextureSide || texture.height > kMaxTextureSide) {
+    throw_file_error(image_path, "texture JPEG claims " + std::to_string(texture.width) + "x" +
+                                     std::to_string(texture.height) + " pixels");
+  }
+  std::vector<JSAMPLE> row(3 * static_cast<std::size_t>(texture.width));
+  texture.pixels.resize(static_cast<std::size_t>(texture.width) * texture.height);
+  if (!read_jpeg_pixels(&decompressor.jpeg, &decompressor.errors, row.data(),
+                        texture.pixels.data())) {
+    damaged();
+  }
+  return texture;
+}
+
+Texture decode_png_texture(std::string_view bytes, const std::filesystem::path& image_path) {
+  const PngImage image = decode_png(bytes, image_path.string(), PngLayout::kRgb8, kMaxTextureSide);
+  Texture texture;
+  texture.width = image.width;
+  texture.height = image.height;
+  texture.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
+  for (std::size_t i = 0; i < texture.pixels.size(); ++i) {
+    texture.pixels[i] = {image.bytes[3 * i], image.bytes[3 * i + 1], image.bytes[3 * i + 2]};
+  }
+  return texture;
+}
+
+bool has_jpeg_signature(std::string_view bytes) {
+  return bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xff &&
+         static_cast<unsigned char>(bytes[1]) == 0xd8 &&
+         static_cast<unsigned char>(bytes[2]) == 0xff;
+}
+
 Texture read_texture(const std::filesystem::path& image_path) {
   if (!std::filesystem::is_regular_file(image_path)) {
     throw_file_error(image_path, "texture image does not exist");
   }
-  cv::Mat image;
-  try {
-    image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    image.release();
-  }
-  if (image.empty() || image.type() != CV_8UC3) {
-    throw_file_error(image_path, "cannot read the texture image");
-  }
-  Texture texture;
-  texture.width = image.cols;
-  texture.height = image.rows;
-  texture.pixels.resize(static_cast<std::size_t>(image.cols) * image.rows);
-  for (int y = 0; y < image.rows; ++y) {
-    const auto* row = image.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < image.cols; ++x) {
-      texture.pixels[static_cast<std::size_t>(y) * image.cols + x] = {row[x][2], row[x][1],
-                                                                      row[x][0]};  // BGR
-    }
-  }
-  return texture;
+  const MappedFile file(image_path);
+  if (has_png_signature(file.bytes())) return decode_png_texture(file.bytes(), image_path);
+  if (has_jpeg_signature(file.bytes())) return decode_jpeg_texture(file.bytes(), image_path);
+  throw_file_error(image_path, "texture image is neither PNG nor JPEG (only those are read)");
 }
 
 }  // namespace

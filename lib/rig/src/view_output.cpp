@@ -1,10 +1,9 @@
 #include "fruitmesh/rig/view_output.hpp"
 
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/png.hpp"
 
 namespace fruitmesh::rig {
 namespace {
@@ -19,12 +18,14 @@ void check_sizes(const RenderedView& view, std::size_t depth, std::size_t mask) 
   }
 }
 
-std::string encode_png(const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, kPngCompression})) {
-    throw Error("rig: cannot encode a PNG image");
-  }
-  return {bytes.begin(), bytes.end()};
+/// An 8-bit image of the view's size, all zero.
+PngImage blank_image(const RenderedView& view, int channels) {
+  PngImage image;
+  image.width = view.width();
+  image.height = view.height();
+  image.channels = channels;
+  image.bytes.assign(static_cast<std::size_t>(view.width()) * view.height() * channels, 0);
+  return image;
 }
 
 }  // namespace
@@ -79,31 +80,28 @@ DepthImage view_depth_image(const RenderedView& view, const std::vector<double>&
 }
 
 std::string encode_rgb_png(const RenderedView& view) {
-  cv::Mat image(view.height(), view.width(), CV_8UC3);
-  for (int v = 0; v < view.height(); ++v) {
-    auto* row = image.ptr<cv::Vec3b>(v);
-    for (int u = 0; u < view.width(); ++u) {
-      const Rgb8& c = view.rgb[static_cast<std::size_t>(v) * view.width() + u];
-      row[u] = {c.b, c.g, c.r};  // OpenCV stores BGR
-    }
+  PngImage image = blank_image(view, 3);
+  if (3 * view.rgb.size() != image.bytes.size()) {
+    throw Error("rig: view and colour image sizes disagree");
   }
-  return encode_png(image);
+  for (std::size_t i = 0; i < view.rgb.size(); ++i) {
+    image.bytes[3 * i] = view.rgb[i].r;
+    image.bytes[3 * i + 1] = view.rgb[i].g;
+    image.bytes[3 * i + 2] = view.rgb[i].b;
+  }
+  return encode_png(image, {.compression_level = kPngCompression});
 }
 
 std::string encode_label_png(const RenderedView& view, const std::vector<std::uint8_t>& mask) {
   check_sizes(view, mask.size(), mask.size());
-  cv::Mat image(view.height(), view.width(), CV_8UC1, cv::Scalar(0));
-  for (int v = 0; v < view.height(); ++v) {
-    auto* row = image.ptr<std::uint8_t>(v);
-    for (int u = 0; u < view.width(); ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * view.width() + u;
-      const std::int32_t label = view.label[i];
-      if (mask[i] == 0 || label == kLabelNothing) continue;
-      if (label > 253) throw Error("rig: label images hold at most 253 objects");
-      row[u] = static_cast<std::uint8_t>(label + 1);
-    }
+  PngImage image = blank_image(view, 1);
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    const std::int32_t label = view.label[i];
+    if (mask[i] == 0 || label == kLabelNothing) continue;
+    if (label > 253) throw Error("rig: label images hold at most 253 objects");
+    image.bytes[i] = static_cast<std::uint8_t>(label + 1);
   }
-  return encode_png(image);
+  return encode_png(image, {.compression_level = kPngCompression});
 }
 
 }  // namespace fruitmesh::rig
