@@ -97,9 +97,11 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
       row["vertices"] = result.mesh_camera.num_vertices();
       row["ms"] = ms;
       if (!o.json) {
+        // Rounded to two decimals, as the manifest table's bias is.
+        char rel_text[32] = "-";
+        if (rel) std::snprintf(rel_text, sizeof rel_text, "%.2f%%", *rel * 100);
         std::printf("%-15s %11.3f %9s %10s %9zu %9.1f\n", volume_method_name(method), volume,
-                    rel ? (std::to_string(*rel * 100).substr(0, 6) + "%").c_str() : "-",
-                    yes_no(result.watertight), result.mesh_camera.num_vertices(), ms);
+                    rel_text, yes_no(result.watertight), result.mesh_camera.num_vertices(), ms);
       }
     } catch (const Error& e) {
       row["status"] = "error";
