@@ -16,3 +16,9 @@ target_link_libraries(bench_volume PRIVATE fruitmesh::volume benchmark::benchmar
 target_compile_definitions(bench_volume PRIVATE
   FRUITMESH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 fruitmesh_set_warnings(bench_volume)
+
+add_executable(bench_register bench_register.cpp)
+target_link_libraries(bench_register PRIVATE fruitmesh::register fruitmesh::rig benchmark::benchmark)
+target_compile_definitions(bench_register PRIVATE
+  FRUITMESH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+fruitmesh_set_warnings(bench_register)

@@ -108,6 +108,21 @@ void expect_nearest_matches(const KdTree& tree, const Vec3& q) {
   EXPECT_TRUE(same_distance(squared_distance(tree.points()[got.index], q), truth.front().first));
 }
 
+// nearest_within against brute force: found exactly when the nearest distance is within the
+// bound (the same <= test as radius()), and then at the nearest distance.
+void expect_nearest_within_matches(const KdTree& tree, const Vec3& q, double bound) {
+  const auto truth = brute_force(tree.points(), q);
+  Neighbor got{12345, -1.0};
+  const bool found = tree.nearest_within(q, bound, got);
+  EXPECT_EQ(found, truth.front().first <= bound * bound) << "bound " << bound;
+  if (found) {
+    EXPECT_TRUE(same_distance(got.squared_distance_m2, truth.front().first));
+    EXPECT_TRUE(same_distance(squared_distance(tree.points()[got.index], q), truth.front().first));
+  } else {
+    EXPECT_EQ(got.index, 12345u);  // untouched
+  }
+}
+
 void check_all(const std::vector<Vec3>& points, std::uint64_t seed, double query_spread,
                const std::vector<double>& radii) {
   const KdTree tree(points);
@@ -131,7 +146,9 @@ void check_all(const std::vector<Vec3>& points, std::uint64_t seed, double query
     for (double r : radii) {
       expect_radius_matches(tree, q, r);
       expect_radius_indices_matches(tree, q, r, radius_buffer);
+      expect_nearest_within_matches(tree, q, r);
     }
+    expect_nearest_within_matches(tree, q, std::numeric_limits<double>::infinity());
     expect_nearest_matches(tree, q);
   }
 }
@@ -206,6 +223,8 @@ TEST(KdTree, EmptyTreeFindsNothingAndNearestThrows) {
   EXPECT_TRUE(tree.knn(Vec3::Zero(), 3).empty());
   EXPECT_TRUE(tree.radius(Vec3::Zero(), 1.0).empty());
   EXPECT_THROW(tree.nearest(Vec3::Zero()), Error);
+  Neighbor none;
+  EXPECT_FALSE(tree.nearest_within(Vec3::Zero(), 1.0, none));
   // The buffer-reusing queries clear what their buffers held.
   Neighbors stale;
   stale.indices = {4, 5};
@@ -259,6 +278,10 @@ TEST(KdTree, RejectsNonFiniteInputAndQueries) {
   EXPECT_THROW(tree.radius_indices(Vec3::Zero(), -1.0, indices), Error);
   EXPECT_THROW(tree.radius_indices(Vec3::Zero(), nan, indices), Error);
   EXPECT_THROW(tree.radius_indices(Vec3(0, nan, 0), 1.0, indices), Error);
+  Neighbor one;
+  EXPECT_THROW(tree.nearest_within(Vec3::Zero(), -1.0, one), Error);
+  EXPECT_THROW(tree.nearest_within(Vec3::Zero(), nan, one), Error);
+  EXPECT_THROW(tree.nearest_within(Vec3(nan, 0, 0), 1.0, one), Error);
 }
 
 TEST(KdTree, OwnsItsPointsAndSurvivesMoves) {

@@ -85,7 +85,39 @@ class IndexResultSet {
   std::vector<std::size_t>& out_;
 };
 
+// nanoflann result set holding the single nearest point found below a starting bound.
+class BoundedNearestSet {
+ public:
+  using DistanceType = double;
+  using IndexType = std::size_t;
+
+  explicit BoundedNearestSet(double bound) : worst_(bound) {}
+  std::size_t size() const { return found_ ? 1 : 0; }
+  bool full() const { return true; }
+  double worstDist() const { return worst_; }
+  bool addPoint(double distance_sq, std::size_t index) {
+    if (distance_sq < worst_) {
+      worst_ = distance_sq;
+      index_ = index;
+      found_ = true;
+    }
+    return true;
+  }
+  bool found() const { return found_; }
+  Neighbor nearest() const { return {index_, worst_}; }
+
+ private:
+  double worst_;
+  std::size_t index_ = 0;
+  bool found_ = false;
+};
+
 }  // namespace
+
+// Points per leaf. Counted with callgrind on pear-pile registration (mostly 1-nearest
+// queries) and strawberry estimates (20-nearest): 8 took 8% and 2% fewer instructions than
+// nanoflann's usual 32 (16: 6%); the smaller leaves cost more nodes, which the queries repay.
+constexpr std::size_t kLeafSize = 8;
 
 struct KdTree::Impl {
   std::vector<Vec3> points;
@@ -95,7 +127,7 @@ struct KdTree::Impl {
   explicit Impl(std::vector<Vec3> pts)
       : points(std::move(pts)),
         adaptor{&points},
-        index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(32)) {}
+        index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize)) {}
 };
 
 KdTree::KdTree(std::vector<Vec3> points) {
@@ -167,6 +199,20 @@ Neighbor KdTree::nearest(const Vec3& query) const {
   if (empty()) throw Error("kd-tree: nearest-neighbour query on an empty tree");
   const Neighbors one = knn(query, 1);
   return {one.indices.front(), one.squared_distances_m2.front()};
+}
+
+bool KdTree::nearest_within(const Vec3& query, double max_distance_m, Neighbor& out) const {
+  if (!(max_distance_m >= 0.0)) {
+    throw Error("kd-tree: nearest_within bound must be non-negative, got " +
+                std::to_string(max_distance_m));
+  }
+  check_query(query);
+  BoundedNearestSet best(radius_bound(max_distance_m));
+  if (empty()) return false;
+  impl_->index.findNeighbors(best, query.data(), nanoflann::SearchParams(32, 0.0F, false));
+  if (!best.found()) return false;
+  out = best.nearest();
+  return true;
 }
 
 NeighborLists knn_lists(const KdTree& tree, std::size_t k) {

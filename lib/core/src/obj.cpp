@@ -20,10 +20,11 @@ PolygonMesh parse_obj(std::string_view bytes, const std::string& name) {
     if (const std::size_t hash = line.find('#'); hash != std::string_view::npos) {
       line = line.substr(0, hash);
     }
-    std::string_view words[5];
-    if (split_words(line, words) == 0) continue;
-    const std::string_view keyword = words[0];
+    std::string_view first[1];  // the keyword alone: most lines need nothing more split
+    if (split_words(line, first) == 0) continue;
+    const std::string_view keyword = first[0];
     if (keyword == "v") {
+      std::string_view words[4];
       if (split_words(line, words) < 4) text.fail("OBJ vertex needs three coordinates");
       mesh.vertices.emplace_back(text.parse_double(words[1], "x"), text.parse_double(words[2], "y"),
                                  text.parse_double(words[3], "z"));

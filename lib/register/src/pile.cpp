@@ -177,11 +177,9 @@ SceneFeatures scene_features(const std::vector<Vec3>& points, const PoseTemplate
 std::vector<std::size_t> explained_points(const std::vector<Vec3>& points, const KdTree& dense,
                                           const Mat4& T_model_camera, double distance) {
   std::vector<std::size_t> out;
-  Neighbors nb;  // reused: no allocation per query
-  const double distance_sq = distance * distance;
+  Neighbor nearest;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    dense.knn(apply(T_model_camera, points[i]), 1, nb);
-    if (nb.squared_distances_m2.front() <= distance_sq) {
+    if (dense.nearest_within(apply(T_model_camera, points[i]), distance, nearest)) {
       out.push_back(i);
     }
   }
@@ -193,12 +191,10 @@ std::vector<std::size_t> explained_points(const std::vector<Vec3>& points, const
 Vec3 rotation_information(const std::vector<Vec3>& model_points, const PoseTemplate& model,
                           double gate) {
   Vec3 info = Vec3::Zero();
-  Neighbors nb;
-  const double gate_sq = gate * gate;
+  Neighbor nearest;
   for (const Vec3& p : model_points) {
-    model.dense().knn(p, 1, nb);
-    if (nb.squared_distances_m2.front() > gate_sq) continue;
-    const Vec3& n = model.dense_normals()[nb.indices.front()];
+    if (!model.dense().nearest_within(p, gate, nearest)) continue;
+    const Vec3& n = model.dense_normals()[nearest.index];
     for (int a = 0; a < 3; ++a) {
       const double j = n.dot(model.axes().col(a).cross(p - model.centroid()));
       info[a] += j * j;
@@ -258,7 +254,7 @@ double free_space_violation(const PoseTemplate& model, const Mat4& T_camera_mode
 // Fills in an object's pose and fit figures from its final ICP and the scene points it
 // explains (camera frame).
 void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>& explained,
-              const PoseTemplate& model, double explain_distance) {
+              const PoseTemplate& model) {
   o.T_camera_model = rigid_inverse(fine.T_target_source);
   o.centre_camera = apply(o.T_camera_model, model.centroid());
   o.fitness = fine.fitness;
@@ -266,16 +262,21 @@ void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>&
   o.icp_iterations = fine.iterations;
   o.converged = fine.converged;
   o.points = explained.size();
-  std::vector<Vec3> in_model;
   Vec3 centroid = Vec3::Zero();
-  for (const Vec3& q : explained) {
-    centroid += q;
-    in_model.push_back(apply(fine.T_target_source, q));
-  }
+  for (const Vec3& q : explained) centroid += q;
   o.surface_centroid_camera = centroid / static_cast<double>(std::max<std::size_t>(1, o.points));
+}
+
+// The long-axis ambiguity of an object's final pose, from the scene points it explains.
+void assess_axis(DetectedObject& o, const std::vector<Vec3>& explained, const PoseTemplate& model,
+                 double explain_distance) {
+  const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
+  std::vector<Vec3> in_model;
+  in_model.reserve(explained.size());
+  for (const Vec3& q : explained) in_model.push_back(apply(T_model_camera, q));
   const Vec3 info = rotation_information(in_model, model, explain_distance);
   o.axis_sigma_deg =
-      info[0] > 0.0 ? fine.rmse_m / std::sqrt(info[0]) * 180.0 / std::numbers::pi : 180.0;
+      info[0] > 0.0 ? o.rmse_m / std::sqrt(info[0]) * 180.0 / std::numbers::pi : 180.0;
   const double others = 0.5 * (info[1] + info[2]);
   o.axis_constraint = others > 0.0 ? info[0] / others : 0.0;
 }
@@ -283,6 +284,14 @@ void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>&
 struct Candidate {
   DetectedObject object;
   std::vector<std::size_t> explained;  // indices into the cluster's remaining points
+  std::size_t score = 0;
+};
+
+// A detection and the scene points (camera frame) it explains: the joint refinement updates
+// both, and the figures that need the points (ambiguity, visibility) are taken at the end.
+struct Found {
+  DetectedObject object;
+  std::vector<Vec3> explained;
   std::size_t score = 0;
 };
 
@@ -445,7 +454,7 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   best.score = best.explained.size();
   std::vector<Vec3> explained;
   for (std::size_t i : best.explained) explained.push_back(points[i]);
-  describe(best.object, fine, explained, model, ctx.explain_distance);
+  describe(best.object, fine, explained, model);
   return best;
 }
 
@@ -468,8 +477,8 @@ double visible_fraction(const DetectedObject& o, const std::vector<Vec3>& explai
 // Joint refinement: every point above the table goes to the posed object that explains it
 // best, and each object is refitted to its own points only, so contact points of a neighbour
 // no longer pull it (the greedy search gave them to whichever object was found first).
-void joint_refinement(std::vector<DetectedObject>& objects, const std::vector<Vec3>& above,
-                      const PoseTemplate& model, const SearchContext& ctx, double voxel) {
+void joint_refinement(std::vector<Found>& objects, const std::vector<Vec3>& above,
+                      const PoseTemplate& model, const SearchContext& ctx) {
   if (objects.size() < 2 || above.empty()) return;
   const KdTree tree(above);
   const double reach = model.radius_m() + ctx.explain_distance;
@@ -478,13 +487,15 @@ void joint_refinement(std::vector<DetectedObject>& objects, const std::vector<Ve
   for (int pass = 0; pass < ctx.params.joint_passes; ++pass) {
     std::vector<int> owner(above.size(), -1);
     std::vector<double> owner_sq(above.size(), ctx.explain_distance * ctx.explain_distance);
-    Neighbors nb;
+    Neighbor nearest;
     for (std::size_t k = 0; k < objects.size(); ++k) {
-      const Mat4 T_model_camera = rigid_inverse(objects[k].T_camera_model);
-      for (std::size_t i : near_indices(tree, objects[k].centre_camera, reach)) {
-        model.dense().knn(apply(T_model_camera, above[i]), 1, nb);
-        if (nb.squared_distances_m2.front() < owner_sq[i]) {
-          owner_sq[i] = nb.squared_distances_m2.front();
+      const Mat4 T_model_camera = rigid_inverse(objects[k].object.T_camera_model);
+      for (std::size_t i : near_indices(tree, objects[k].object.centre_camera, reach)) {
+        // Bounded by the best owner so far: only a strictly closer object can take the point.
+        if (model.dense().nearest_within(apply(T_model_camera, above[i]), std::sqrt(owner_sq[i]),
+                                         nearest) &&
+            nearest.squared_distance_m2 < owner_sq[i]) {
+          owner_sq[i] = nearest.squared_distance_m2;
           owner[i] = static_cast<int>(k);
         }
       }
@@ -497,11 +508,9 @@ void joint_refinement(std::vector<DetectedObject>& objects, const std::vector<Ve
       if (own.size() < 6) continue;
       const IcpResult fine =
           icp(gather(above, own, ctx.params.max_icp_points), model.dense(), model.dense_normals(),
-              rigid_inverse(objects[k].T_camera_model), polish);
-      const std::vector<Vec3> explained = gather(above, own, own.size());
-      describe(objects[k], fine, explained, model, ctx.explain_distance);
-      objects[k].height_m = ctx.table.signed_distance_m(objects[k].centre_camera);
-      objects[k].visible_fraction = visible_fraction(objects[k], explained, model, voxel);
+              rigid_inverse(objects[k].object.T_camera_model), polish);
+      objects[k].explained = gather(above, own, own.size());
+      describe(objects[k].object, fine, objects[k].explained, model);
     }
   }
 }
@@ -665,7 +674,7 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
                               p.score_factor * fv,
                               p.free_space_factor * fv,
                               p.table_factor * fv};
-  std::vector<std::pair<std::size_t, DetectedObject>> found;  // (score, object)
+  std::vector<Found> found;
 
   for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
     std::vector<Vec3> remaining;
@@ -674,16 +683,14 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
       const KdTree remaining_tree(remaining);
       Candidate cand = find_one(remaining, remaining_tree, context, times);
       if (cand.score < min_points) break;
-      std::vector<Vec3> explained;
+      Found f{cand.object, {}, cand.score};
       std::vector<bool> gone(remaining.size(), false);
       for (std::size_t i : cand.explained) {
         gone[i] = true;
-        explained.push_back(remaining[i]);
+        f.explained.push_back(remaining[i]);
       }
-      cand.object.cluster = c;
-      cand.object.height_m = out.plane.plane.signed_distance_m(cand.object.centre_camera);
-      cand.object.visible_fraction = visible_fraction(cand.object, explained, model, voxel);
-      found.emplace_back(cand.score, cand.object);
+      f.object.cluster = c;
+      found.push_back(std::move(f));
       std::vector<Vec3> rest;
       for (std::size_t i = 0; i < remaining.size(); ++i) {
         if (!gone[i]) rest.push_back(remaining[i]);
@@ -694,18 +701,23 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   }
   if (p.count > 0 && found.size() > p.count) {
     std::stable_sort(found.begin(), found.end(),
-                     [](const auto& a, const auto& b) { return a.first > b.first; });
-    for (std::size_t i = p.count; i < found.size(); ++i) out.unexplained += found[i].first;
+                     [](const auto& a, const auto& b) { return a.score > b.score; });
+    for (std::size_t i = p.count; i < found.size(); ++i) out.unexplained += found[i].score;
     found.resize(p.count);
   }
-  for (const auto& f : found) out.objects.push_back(f.second);
   out.timings_ms.emplace_back("features", times.features);
   out.timings_ms.emplace_back("hypotheses", times.hypotheses);
   out.timings_ms.emplace_back("verify", times.verify);
   out.timings_ms.emplace_back("refine", times.refine);
   out.timings_ms.emplace_back("search", match_clock.ms());
   Clock joint_clock;
-  joint_refinement(out.objects, above.points, model, context, voxel);
+  joint_refinement(found, above.points, model, context);
+  for (Found& f : found) {
+    f.object.height_m = out.plane.plane.signed_distance_m(f.object.centre_camera);
+    f.object.visible_fraction = visible_fraction(f.object, f.explained, model, voxel);
+    assess_axis(f.object, f.explained, model, explain);
+    out.objects.push_back(f.object);
+  }
   out.timings_ms.emplace_back("joint", joint_clock.ms());
   assign_pick_order(out.objects, p.height_tie_factor * model.extents_m()[2]);
   return out;

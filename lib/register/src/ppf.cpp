@@ -20,8 +20,13 @@ double angle_about_x(const Mat3& R, const Vec3& ref, const Vec3& p) {
   return std::atan2(q.z(), q.y());
 }
 
-double angle_between(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
+// The bin of the angle whose cosine is c, among equal bins over [0, pi] whose inner edges have
+// the (decreasing) cosines `edges`: the number of edges at or past the angle, which is
+// floor(acos(c) / bin width) without the arc cosine (the key is computed for every pair).
+std::size_t angle_bin(double c, const std::vector<double>& edges) {
+  return static_cast<std::size_t>(
+      std::partition_point(edges.begin(), edges.end(), [c](double e) { return e >= c; }) -
+      edges.begin());
 }
 
 }  // namespace
@@ -40,6 +45,11 @@ PpfModel::PpfModel(std::vector<Vec3> points, std::vector<Vec3> normals, const Pp
   centre_ /= static_cast<double>(points_.size());
   distance_bins_ = static_cast<std::size_t>(max_distance_m_ / params_.distance_step_m) + 1;
   const std::size_t half = static_cast<std::size_t>(params_.angle_bins / 2);
+  const double bins_per_radian = static_cast<double>(params_.angle_bins) / (2.0 * std::numbers::pi);
+  for (std::size_t k = 1; k < half; ++k) {
+    cos_edges_.push_back(
+        std::cos(static_cast<double>(k) * std::numbers::pi / static_cast<double>(half)));
+  }
   const std::size_t keys = distance_bins_ * half * half * half;
   // Counting sort of every ordered pair by key into a compressed row layout.
   std::vector<std::uint32_t> pair_key;
@@ -54,8 +64,9 @@ PpfModel::PpfModel(std::vector<Vec3> points, std::vector<Vec3> normals, const Pp
       const std::uint32_t k = key(points_[i], normals_[i], points_[j], normals_[j], valid);
       if (i == j || !valid) continue;
       pair_key.push_back(k);
-      pair_entry.push_back({static_cast<std::uint32_t>(i),
-                            static_cast<float>(angle_about_x(R, points_[i], points_[j]))});
+      pair_entry.push_back(
+          {static_cast<std::uint32_t>(i),
+           static_cast<float>(angle_about_x(R, points_[i], points_[j]) * bins_per_radian)});
     }
   }
   offsets_.assign(keys + 1, 0);
@@ -72,17 +83,15 @@ std::uint32_t PpfModel::key(const Vec3& p1, const Vec3& n1, const Vec3& p2, cons
   const double distance = d.norm();
   valid = distance > 0.0 && distance <= max_distance_m_;
   if (!valid) return 0;
+  // Drost's feature (|d|, angle(n1, d), angle(n2, d), angle(n1, n2)), normals of unit length.
+  const Vec3 u = d / distance;
   const std::size_t half = static_cast<std::size_t>(params_.angle_bins / 2);
-  const auto angle_bin = [&](double a) {
-    const auto b = static_cast<std::size_t>(a / std::numbers::pi * static_cast<double>(half));
-    return std::min(b, half - 1);
-  };
   const std::size_t db =
       std::min(static_cast<std::size_t>(distance / params_.distance_step_m), distance_bins_ - 1);
   const std::size_t k =
-      ((db * half + angle_bin(angle_between(n1, d))) * half + angle_bin(angle_between(n2, d))) *
+      ((db * half + angle_bin(n1.dot(u), cos_edges_)) * half + angle_bin(n2.dot(u), cos_edges_)) *
           half +
-      angle_bin(angle_between(n1, n2));
+      angle_bin(n1.dot(n2), cos_edges_);
   return static_cast<std::uint32_t>(k);
 }
 
@@ -94,6 +103,8 @@ std::vector<CoarseHypothesis> PpfModel::vote(const std::vector<Vec3>& points,
   const KdTree tree(points);
   const auto bins = static_cast<std::size_t>(params_.angle_bins);
   const double bin_width = 2.0 * std::numbers::pi / static_cast<double>(bins);
+  const double bins_per_radian = 1.0 / bin_width;
+  const int wrap = params_.angle_bins;
   std::vector<std::uint32_t> votes(points_.size() * bins, 0);
   std::vector<std::size_t> partners;
   for (std::size_t r = 0; r < points.size(); r += params_.reference_stride) {
@@ -104,14 +115,17 @@ std::vector<CoarseHypothesis> PpfModel::vote(const std::vector<Vec3>& points,
       bool valid = false;
       const std::uint32_t k = key(points[r], normals[r], points[j], normals[j], valid);
       if (j == r || !valid) continue;
-      const double a_scene = angle_about_x(R, points[r], points[j]);
+      // The rotation angle theta = a_scene - alpha wrapped into [-pi, pi), binned as
+      // (theta + pi) / bin_width: in bin units, a_scene + pi + bins (for a positive value, so
+      // truncation is the floor) once per pair, minus the entry's alpha per entry. Both angles
+      // lie in [-pi, pi], so the position lies in [bins / 2, 5 bins / 2]: one or two wraps.
+      const double shifted =
+          (angle_about_x(R, points[r], points[j]) + std::numbers::pi) * bins_per_radian + wrap;
       for (std::uint32_t e = offsets_[k]; e < offsets_[k + 1]; ++e) {
-        double theta = a_scene - static_cast<double>(entries_[e].alpha);
-        if (theta < -std::numbers::pi) theta += 2.0 * std::numbers::pi;
-        if (theta >= std::numbers::pi) theta -= 2.0 * std::numbers::pi;
-        const auto b =
-            std::min(static_cast<std::size_t>((theta + std::numbers::pi) / bin_width), bins - 1);
-        ++votes[entries_[e].point * bins + b];
+        int b = static_cast<int>(shifted - static_cast<double>(entries_[e].alpha_bins));
+        b -= b >= 2 * wrap ? 2 * wrap : wrap;  // now in [-bins / 2, bins)
+        if (b < 0) b += wrap;
+        ++votes[entries_[e].point * bins + static_cast<std::size_t>(b)];
       }
     }
     const auto peak = std::max_element(votes.begin(), votes.end());

@@ -291,7 +291,6 @@ IcpResult icp(const std::vector<Vec3>& source, const KdTree& target,
   out.gate_m = params.max_distance_m;
   std::vector<Vec3> p, q, n;
   std::vector<double> w;
-  Neighbors nb;
   for (int it = 0; it < params.max_iterations; ++it) {
     // Pairs: each mapped source point with its nearest target point inside the gate.
     p.clear();
@@ -303,9 +302,9 @@ IcpResult icp(const std::vector<Vec3>& source, const KdTree& target,
     const double gate_sq = out.gate_m * out.gate_m;
     for (const Vec3& s : source) {
       const Vec3 mapped = apply(out.T_target_source, s);
-      target.knn(mapped, 1, nb);  // the buffer-reusing query: no allocation per point
-      const Neighbor nearest{nb.indices.front(), nb.squared_distances_m2.front()};
-      if (nearest.squared_distance_m2 > gate_sq) continue;
+      Neighbor nearest;
+      // The gate bounds the search itself: a point with no partner inside it costs little.
+      if (!target.nearest_within(mapped, out.gate_m, nearest)) continue;
       distance_sq += nearest.squared_distance_m2;
       const double u = nearest.squared_distance_m2 / gate_sq;
       w.push_back((1.0 - u) * (1.0 - u));  // Tukey's biweight inside the gate

@@ -66,6 +66,13 @@ class KdTree {
   /// Throws Error if the tree is empty.
   Neighbor nearest(const Vec3& query) const;
 
+  /// The nearest point at squared distance <= max_distance_m^2, written into `out`; false
+  /// (and `out` untouched) when there is none. The bound prunes the search from the start, so
+  /// a query far from every point costs a few node visits instead of a full descent: for
+  /// gated matching (ICP pairs, "is this point explained"). Which of several points at the
+  /// same distance is unspecified. +infinity means no bound; a negative or NaN bound throws Error.
+  bool nearest_within(const Vec3& query, double max_distance_m, Neighbor& out) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -116,7 +116,7 @@ class PpfModel {
  private:
   struct Entry {
     std::uint32_t point;
-    float alpha;
+    float alpha_bins;  ///< the pair's angle about the reference normal, in rotation bins
   };
   std::uint32_t key(const Vec3& p1, const Vec3& n1, const Vec3& p2, const Vec3& n2,
                     bool& valid) const;
@@ -126,6 +126,8 @@ class PpfModel {
   Vec3 centre_ = Vec3::Zero();  ///< mean of the points: where pose clusters are compared
   double max_distance_m_ = 0.0;
   std::size_t distance_bins_ = 0;
+  std::vector<double> cos_edges_;       ///< cos(k pi / (angle_bins / 2)), k = 1 .. half - 1: the
+                                        ///< feature angles' bin edges, binned by their cosines
   std::vector<std::uint32_t> offsets_;  ///< CSR: entries of key k at [offsets_[k], offsets_[k+1])
   std::vector<Entry> entries_;
 };
