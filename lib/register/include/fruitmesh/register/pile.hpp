@@ -141,8 +141,11 @@ struct DetectParams {
   int refine_iterations = 10;  ///< ICP steps for each refined candidate, from a verified
                                ///< pose; 15 and 30 found no more pears and cost more
   int polish_iterations = 5;   ///< final ICP steps of the winner on the dense samples
-  int joint_passes = 2;        ///< joint refinements after the search (each point to the object
-                               ///< explaining it best, each object refitted to its own points)
+  int joint_passes = 1;        ///< joint refinements after the search (each point to the object
+                               ///< explaining it best, each object refitted to its own points).
+                               ///< Measured on 330 pears: 2 passes found as many, with mean
+                               ///< errors 0.51 mm / 0.91 deg against 0.54 mm / 0.97 deg, for
+                               ///< 12% more detection time
   std::size_t refine_candidates = 3;  ///< verified hypotheses given a full ICP
   int verify_iterations = 6;          ///< ICP steps spent on each coarse hypothesis before the
                                       ///< best is refined
