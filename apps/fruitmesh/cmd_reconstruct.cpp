@@ -20,13 +20,22 @@ struct ReconstructOptions {
   std::string input;
   std::string method = "hull";
   std::string complete = "mirror";
+  bool complete_given = false;
   std::string out;
   bool json = false;
 };
 
 void run_reconstruct(const ReconstructOptions& o) {
+  // The heightfield is closed by the table itself: there is no hidden side to mirror.
+  const bool heightfield = o.method == "heightfield";
+  if (heightfield && o.complete_given && o.complete == "mirror") {
+    throw Error(
+        "reconstruct: --method heightfield closes the view down to the table and takes "
+        "no mirror completion (leave out --complete or give --complete none)");
+  }
+  const std::string complete = heightfield ? "none" : o.complete;
   EstimateParams params;
-  const std::string name = o.complete == "mirror" ? "mirror-" + o.method : o.method;
+  const std::string name = complete == "mirror" ? "mirror-" + o.method : o.method;
   params.method = volume_method_from_name(name);
   mesh_format_from_path(o.out);  // refuse a bad extension before the work
 
@@ -50,7 +59,7 @@ void run_reconstruct(const ReconstructOptions& o) {
   }
   Json j;
   j["method"] = o.method;
-  j["complete"] = o.complete;
+  j["complete"] = complete;
   j["volume_cm3"] = result.features.volume_cm3;
   j["watertight"] = result.watertight;
   j["vertices"] = result.mesh_camera.num_vertices();
@@ -77,15 +86,21 @@ void register_reconstruct(CLI::App& root) {
                   "Cloud (.ply .pcd .xyz) in the camera frame, or a 16-bit depth .png with its "
                   "intrinsics .json beside it")
       ->required();
-  cmd->add_option("--method", o->method, "hull (default), alpha, wrap, poisson or afront")
-      ->check(CLI::IsMember({"hull", "alpha", "wrap", "poisson", "afront"}));
-  cmd->add_option("--complete", o->complete,
-                  "mirror: paper 000's mirror completion first (default); none: observed points")
-      ->check(CLI::IsMember({"mirror", "none"}));
+  cmd->add_option("--method", o->method,
+                  "hull (default), alpha, wrap, poisson, afront or heightfield")
+      ->check(CLI::IsMember({"hull", "alpha", "wrap", "poisson", "afront", "heightfield"}));
+  CLI::Option* complete =
+      cmd->add_option("--complete", o->complete,
+                      "mirror: paper 000's mirror completion first (default, except for "
+                      "heightfield); none: observed points")
+          ->check(CLI::IsMember({"mirror", "none"}));
   cmd->add_option("--out", o->out, "Mesh to write (.ply .obj .off .stl; camera frame, metres)")
       ->required();
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_reconstruct(*o); });
+  cmd->callback([o, complete] {
+    o->complete_given = complete->count() > 0;
+    run_reconstruct(*o);
+  });
 }
 
 }  // namespace fruitmesh::cli

@@ -287,6 +287,24 @@ TEST(CliReconstruct, EachFastStrategyWritesTheClosedMeshWhoseVolumeItPrints) {
       }
     }
   }
+  // The heightfield needs no completion (the table closes it) and takes none by default;
+  // docs/strategies.md measures it 10% high with a 3.2% sd, so 0.95-1.25 is about three sd.
+  {
+    constexpr double kHeightfieldMin = 0.95, kHeightfieldMax = 1.25;
+    const auto out = dir / "heightfield.ply";
+    const auto r = run_command("reconstruct " + quoted(view) + " --method heightfield --out " +
+                               quoted(out) + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto json = nlohmann::json::parse(r.out);
+    EXPECT_EQ(json["complete"].get<std::string>(), "none");
+    const Mesh mesh = read_mesh(out).mesh;
+    const MeshTopology topology = analyze_topology(mesh);
+    EXPECT_TRUE(topology.closed && topology.manifold && topology.oriented);
+    const double printed_cm3 = json["volume_cm3"].get<double>();
+    EXPECT_NEAR(signed_volume_m3(mesh) * 1e6, printed_cm3, kVolumeRelTol * printed_cm3);
+    const double ratio = printed_cm3 / truth_cm3;
+    EXPECT_TRUE(ratio > kHeightfieldMin && ratio < kHeightfieldMax) << ratio;
+  }
   // The defaults (mirror completion, hull) on the view's depth image, as text.
   const auto png = dir / "depth" / "fruit01_h0.35_r000.png";
   const auto r = run_command("reconstruct " + quoted(png) + " --out " + quoted(dir / "d.off"));
@@ -311,6 +329,8 @@ TEST(CliReconstruct, BadMethodOrInputExitsTwoWithOneLineAndWritesNothing) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"bad method", "reconstruct " + view + " --method marching-cubes" + out},
       {"bad completion", "reconstruct " + view + " --complete half" + out},
+      {"heightfield mirrored",
+       "reconstruct " + view + " --method heightfield --complete mirror" + out},
       {"missing input", "reconstruct " + quoted(dir / "absent.ply") + out},
       {"empty input", "reconstruct " + quoted(dir / "empty.ply") + out},
       {"no points", "reconstruct " + quoted(dir / "no_points.ply") + out},
