@@ -32,19 +32,10 @@ struct CompareOptions {
   bool json = false;
 };
 
-// Every method for one view. On a manifest Poisson is left out unless named: CGAL's mesher
-// ran out of memory (24 GB) on one view of the 420-view synthetic set (docs/strategies.md),
-// and an unattended run over a data set must not take the machine down with it.
-std::vector<VolumeMethod> chosen_methods(const CompareOptions& o, bool manifest) {
-  if (o.methods.empty()) {
-    std::vector<VolumeMethod> methods;
-    for (const VolumeMethod method : all_volume_methods()) {
-      if (!manifest || surface_method_of(method) != SurfaceMethod::kPoisson) {
-        methods.push_back(method);
-      }
-    }
-    return methods;
-  }
+// The named methods, or every method (Poisson's mesher is capped, so a data set is safe:
+// docs/strategies.md).
+std::vector<VolumeMethod> chosen_methods(const CompareOptions& o) {
+  if (o.methods.empty()) return all_volume_methods();
   std::vector<VolumeMethod> methods;
   for (const std::string& name : o.methods) methods.push_back(volume_method_from_name(name));
   return methods;
@@ -78,7 +69,7 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
     std::printf("%-15s %11s %9s %10s %9s %9s  %s\n", "method", "volume_cm3", "rel_err",
                 "watertight", "vertices", "ms", "error");
   }
-  for (const VolumeMethod method : chosen_methods(o, false)) {
+  for (const VolumeMethod method : chosen_methods(o)) {
     EstimateParams params;
     params.method = method;
     Stopwatch clock;
@@ -152,7 +143,7 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
     std::printf("%-15s %6s %11s %9s %9s %9s %10s  %s\n", "method", "ok", "watertight", "bias",
                 "spread", "mean|e|", "median_ms", "failures");
   }
-  for (const VolumeMethod method : chosen_methods(o, true)) {
+  for (const VolumeMethod method : chosen_methods(o)) {
     BatchParams params;
     params.estimate.method = method;
     params.jobs = o.jobs;
@@ -220,7 +211,7 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
 }
 
 void run_compare(const CompareOptions& o) {
-  chosen_methods(o, false);  // an unknown method fails before any work
+  chosen_methods(o);  // an unknown method fails before any work
   const std::optional<double> truth_mesh_cm3 =
       o.truth_mesh.empty() ? std::nullopt
                            : std::optional<double>(truth_mesh_volume_cm3(o.truth_mesh));
@@ -240,9 +231,7 @@ void register_compare(CLI::App& root) {
   cmd->add_option("INPUT", o->input,
                   "One view (cloud, or depth .png with its .json beside it), or a MANIFEST.csv")
       ->required();
-  cmd->add_option("--methods", o->methods,
-                  "Comma-separated methods (default: all; on a manifest all but poisson and "
-                  "mirror-poisson)")
+  cmd->add_option("--methods", o->methods, "Comma-separated methods (default: all)")
       ->delimiter(',');
   cmd->add_option("--truth-mesh", o->truth_mesh, "Closed mesh whose volume is the truth");
   cmd->add_option("--jobs", o->jobs, "Worker threads on a manifest (default 1)")

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
@@ -140,6 +141,68 @@ TEST(Poisson, SeededOutputIsReproducible) {
   EXPECT_EQ(a.volume_m3, b.volume_m3);
 }
 
+// The mesher's vertex cap (SurfaceParams::poisson_max_vertices_per_point). At the default
+// criteria the analytic sphere's mesh has 281 vertices, 0.09 per point; a cap of 0.05 per
+// point (150 vertices) stops the mesher before it has closed the surface, which must come
+// back as the cap's failure, with no mesh and nothing printed.
+constexpr double kStarvingCap = 0.05;
+const char* const kCapFailure = "poisson: the surface mesher passed ";
+
+TEST(Poisson, VertexCapEndsTheMesherWithAFailure) {
+  FruitPoints input;
+  input.points = fibonacci_sphere(kSpherePoints, kRadius);
+  for (const Vec3& p : input.points) input.normals.push_back(p.normalized());
+  SurfaceParams params;
+  params.poisson_max_vertices_per_point = kStarvingCap;
+  ::testing::internal::CaptureStderr();
+  const SurfaceResult result = reconstruct_surface(SurfaceMethod::kPoisson, input, params);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_FALSE(result.ok);
+  EXPECT_EQ(result.failure.rfind(kCapFailure, 0), 0u) << result.failure;
+  EXPECT_TRUE(result.mesh.faces.empty());
+}
+
+// A spacing a million times finer than the points' (1 nm against ~2 mm) asks the mesher for
+// facets under 30 nm across (its radius bound, 30 spacings), over 10^12 vertices on the
+// sphere: the default cap (10 per point, 5000 here) ends it in a fraction of a second
+// instead of at the memory's end.
+TEST(Poisson, TooFineASpacingStopsAtTheDefaultCap) {
+  FruitPoints input;
+  input.points = fibonacci_sphere(500, kRadius);
+  for (const Vec3& p : input.points) input.normals.push_back(p.normalized());
+  SurfaceParams params;
+  params.spacing_m = 1e-9;
+  const SurfaceResult result = reconstruct_surface(SurfaceMethod::kPoisson, input, params);
+  EXPECT_FALSE(result.ok);
+  EXPECT_EQ(result.failure.rfind(kCapFailure, 0), 0u) << result.failure;
+}
+
+// The failure that ran out of memory on the 420-view set: an implicit function whose inside
+// reaches the convex hull of CGAL's triangulation, outside of which CGAL's function is not
+// continuous. A saddle patch z = (x^2 - y^2) / R with its normals up encloses nothing: the
+// function is negative below it out to 101 of the hull's 228 vertices (too few for CGAL to
+// flip its sign), and CGAL's one-call poisson_surface_reconstruction_delaunay refined the
+// jumps for over a minute, past 1.4 GB. Bounded by the hull, the mesher finishes; the surface
+// it keeps runs out to the hull, and that is the failure, not the cap's.
+TEST(Poisson, InsideReachingTheDomainEdgeFailsWithoutRunningAway) {
+  constexpr int kHalfSteps = 30;
+  constexpr double kStep = 0.5e-3;
+  FruitPoints input;
+  for (int i = -kHalfSteps; i <= kHalfSteps; ++i) {
+    for (int j = -kHalfSteps; j <= kHalfSteps; ++j) {
+      const double x = i * kStep, y = j * kStep;
+      input.points.emplace_back(x, y, (x * x - y * y) / kRadius);
+      input.normals.push_back(Vec3(-2 * x / kRadius, 2 * y / kRadius, 1).normalized());
+    }
+  }
+  ::testing::internal::CaptureStderr();
+  const SurfaceResult result = reconstruct_surface(SurfaceMethod::kPoisson, input);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_FALSE(result.ok);
+  EXPECT_NE(result.failure.find("reaches the edge of its domain"), std::string::npos)
+      << result.failure;
+}
+
 // Height fields: points seen from above (-z) over a table at z = 0 (normal +z, the fruit
 // frame's convention), on a jittered 0.5 mm lattice like a depth image's pixels.
 constexpr double kPixel = 0.5e-3;
@@ -229,8 +292,9 @@ TEST(Degenerate, CoplanarPointsBoundNoVolume) {
   // A flat disc: the polyhedral strategies have no solid to bound.
   FruitPoints input;
   for (const Vec3& p : fibonacci_sphere(500, kRadius)) input.points.emplace_back(p.x(), p.y(), 0);
-  for (const SurfaceMethod method :
-       {SurfaceMethod::kHull, SurfaceMethod::kAlpha, SurfaceMethod::kAfront}) {
+  // Poisson's solver crashed on them (CGAL assumes a 3D triangulation): refused up front.
+  for (const SurfaceMethod method : {SurfaceMethod::kHull, SurfaceMethod::kAlpha,
+                                     SurfaceMethod::kAfront, SurfaceMethod::kPoisson}) {
     const SurfaceResult result = reconstruct_surface(method, input);
     EXPECT_FALSE(result.ok) << surface_method_name(method);
     EXPECT_FALSE(result.failure.empty()) << surface_method_name(method);
@@ -270,6 +334,9 @@ TEST(Degenerate, MalformedInputThrows) {
   SurfaceParams params;
   params.wrap_alpha_spacings = -1;
   EXPECT_THROW(reconstruct_surface(SurfaceMethod::kWrap, input, params), Error);
+  params = SurfaceParams{};
+  params.poisson_max_vertices_per_point = -1;
+  EXPECT_THROW(reconstruct_surface(SurfaceMethod::kPoisson, input, params), Error);
 }
 
 TEST(Names, RoundTrip) {

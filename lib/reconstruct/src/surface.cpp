@@ -351,6 +351,7 @@ SurfaceResult reconstruct_surface(SurfaceMethod method, const FruitPoints& input
                             params.wrap_offset_spacings,
                             params.poisson_radius_spacings,
                             params.poisson_distance_spacings,
+                            params.poisson_max_vertices_per_point,
                             params.afront_radius_ratio,
                             params.heightfield_cell_spacings};
   for (double f : factors) {

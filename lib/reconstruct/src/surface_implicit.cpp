@@ -1,17 +1,26 @@
 // The strategies that mesh an implicit surface: CGAL's alpha wrap (the boundary of the
 // offset, alpha-carved union of the points) and Poisson surface reconstruction.
 
+#include <CGAL/Eigen_solver_traits.h>
+#include <CGAL/IO/facets_in_complex_2_to_triangle_mesh.h>
+#include <CGAL/Implicit_surface_3.h>
+#include <CGAL/Poisson_reconstruction_function.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Random.h>
+#include <CGAL/Surface_mesh_default_criteria_3.h>
+#include <CGAL/Surface_mesh_default_triangulation_3.h>
+#include <CGAL/Surface_mesher_generator.h>
 #include <CGAL/alpha_wrap_3.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/jet_estimate_normals.h>
-#include <CGAL/poisson_surface_reconstruction.h>
 #include <CGAL/property_map.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <numbers>
 #include <utility>
 #include <vector>
@@ -26,6 +35,82 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 
 using Vector = Kernel::Vector_3;
 using PointNormal = std::pair<Point, Vector>;
+
+// CGAL::poisson_surface_reconstruction_delaunay (CGAL 5.5's poisson_surface_reconstruction.h)
+// taken apart into its documented steps, so that each can fail with a reason instead of
+// printing or running away: the implicit function, a check of it, then the surface mesher.
+using PoissonFunction = CGAL::Poisson_reconstruction_function<Kernel>;
+using MesherTriangulation =
+    CGAL::Surface_mesher::Surface_mesh_default_triangulation_3_generator<Kernel>::Type;
+using Complex = CGAL::Surface_mesh_complex_2_in_triangulation_3<MesherTriangulation>;
+using ImplicitSurface = CGAL::Implicit_surface_3<Kernel>;
+using MesherTraits = CGAL::Surface_mesh_traits_generator_3<ImplicitSurface>::type;
+using MesherCriteria = CGAL::Surface_mesh_default_criteria_3<MesherTriangulation>;
+using Mesher =
+    CGAL::Surface_mesher_generator<Complex, MesherTraits, MesherCriteria, CGAL::Manifold_tag>::type;
+using ConjugateGradient =
+    Eigen::ConjugateGradient<CGAL::Eigen_sparse_symmetric_matrix<double>::EigenType>;
+
+/// CGAL's default Poisson solver (Eigen's conjugate gradient) that records whether it
+/// converged instead of reporting it: compute_implicit_function prints "Error: cannot solve
+/// Poisson equation" to std::cerr when the solver returns false, and lib/ never prints. The
+/// function then goes on contouring an unsolved system, whose result poisson_surface drops.
+/// Copies share the flag (compute_implicit_function takes the solver by value).
+class RecordingSolver : public CGAL::Eigen_solver_traits<ConjugateGradient> {
+ public:
+  bool linear_solver(const Matrix& A, const Vector& B, Vector& X, NT& D) {
+    *converged_ = Eigen_solver_traits::linear_solver(A, B, X, D);
+    return true;
+  }
+  bool converged() const { return *converged_; }
+
+ private:
+  std::shared_ptr<bool> converged_ = std::make_shared<bool>(false);
+};
+
+/// True when the points are not all on one plane (exact predicates). CGAL's Poisson function
+/// assumes a 3D Delaunay triangulation: on coplanar points solve_poisson crashes.
+bool spans_space(const std::vector<PointNormal>& samples) {
+  const Point& a = samples.front().first;
+  const auto b = std::find_if(samples.begin(), samples.end(),
+                              [&](const PointNormal& s) { return s.first != a; });
+  if (b == samples.end()) return false;
+  const auto c = std::find_if(b, samples.end(), [&](const PointNormal& s) {
+    return !CGAL::collinear(a, b->first, s.first);
+  });
+  if (c == samples.end()) return false;
+  return std::any_of(c, samples.end(), [&](const PointNormal& s) {
+    return !CGAL::coplanar(a, b->first, c->first, s.first);
+  });
+}
+
+/// CGAL's Poisson function inside its triangulation and +1 outside it. Outside the convex hull
+/// of its Delaunay triangulation, Poisson_reconstruction_function::operator() returns the
+/// value at one hull vertex of whichever infinite cell the point location walk ends in, which
+/// depends on the previous query (at 407 of 500 points 2 radii out on one view): f is then
+/// neither continuous nor a function of the point.
+/// When some hull vertex is negative (the inside of an open scan leaks to the domain's edge),
+/// the sign outside the hull flickers from query to query and the mesher, asked for facets
+/// within a fraction of a spacing of {f = 0}, refines that noise without end: it ran out of
+/// memory at 24 GB on one view (docs/strategies.md). Positive outside (CGAL's own convention:
+/// set_contouring_value makes the hull positive by majority), {f < 0} lies inside the hull,
+/// which CGAL's refinement keeps within 1.5 bounding radii of the points' centre: inside the
+/// mesher's ball of 5 radii about the inner point, as Implicit_surface_3 requires. A leak is
+/// then closed by hull facets, far from the fruit; close_and_orient keeps the largest part.
+/// special_func is the one-walk evaluation CGAL's Poisson_implicit_surface_oracle_3 uses.
+class InsideTheHull {
+ public:
+  explicit InsideTheHull(const PoissonFunction& function) : function_(&function) {}
+  Kernel::FT operator()(const Point& p) const {
+    const auto value = function_->special_func(p);
+    return boost::get<2>(value) ? Kernel::FT(1) : boost::get<0>(value);
+  }
+  /// Whether p lies outside the triangulation, where the function is CGAL's no longer.
+  bool outside(const Point& p) const { return boost::get<2>(function_->special_func(p)); }
+
+ private:
+  const PoissonFunction* function_;
+};
 
 /// Keeps the largest component and turns it outward (one closed component: the sign of its
 /// volume says which way it faces); failure text when it is not closed.
@@ -170,21 +255,83 @@ BackendSurface poisson_surface(const FruitPoints& input, double spacing_m,
     }
     samples = oriented_jet_normals(input, observed, params.poisson_jet_neighbors);
   }
-  // The surface mesher seeds its start points from CGAL's thread-local default generator,
-  // which is clock-seeded: reseed it for reproducible output.
-  CGAL::get_default_random() = CGAL::Random(params.poisson_seed);
-  SurfaceMesh surface;
-  const bool made = CGAL::poisson_surface_reconstruction_delaunay(
-      samples.begin(), samples.end(), CGAL::First_of_pair_property_map<PointNormal>(),
-      CGAL::Second_of_pair_property_map<PointNormal>(), surface, spacing_m,
-      params.poisson_angle_deg, params.poisson_radius_spacings, params.poisson_distance_spacings,
-      CGAL::Manifold_tag());
-  if (!made) {
-    result.failure = "poisson: the implicit function could not be solved";
+  if (!spans_space(samples)) {
+    result.failure = "poisson: the points lie on one plane";
     return result;
   }
+  // The surface mesher's start points (Random_points_on_sphere_3 and _in_sphere_3 in
+  // construct_initial_points) draw from CGAL's thread-local default generator, which is
+  // clock-seeded: reseed it for reproducible output.
+  CGAL::get_default_random() = CGAL::Random(params.poisson_seed);
+  PoissonFunction function(samples.begin(), samples.end(),
+                           CGAL::First_of_pair_property_map<PointNormal>(),
+                           CGAL::Second_of_pair_property_map<PointNormal>());
+  RecordingSolver solver;
+  function.compute_implicit_function(solver, false);
+  if (!solver.converged()) {
+    result.failure = "poisson: the conjugate gradient did not converge on the Poisson equation";
+    return result;
+  }
+  // Implicit_surface_3's precondition: the function is negative at its ball's centre. The
+  // inner point is the triangulation vertex of least value, and the median over the input
+  // points is 0 after contouring, so this fails only for a function without an inside.
+  const Point inner = function.get_inner_point();
+  const InsideTheHull bounded(function);
+  if (!(bounded(inner) < 0)) {
+    result.failure = "poisson: the implicit function has no inside";
+    return result;
+  }
+  // poisson_surface_reconstruction_delaunay's mesher set-up, unchanged: a ball of 5 bounding
+  // radii about the inner point, bisection to a thousandth of the distance bound.
+  const double radius = std::sqrt(CGAL::to_double(function.bounding_sphere().squared_radius()));
+  const double ball_radius = 5.0 * radius;
+  const double bisection_error = params.poisson_distance_spacings * spacing_m / 1000.0;
+  const ImplicitSurface implicit(bounded, Kernel::Sphere_3(inner, ball_radius * ball_radius),
+                                 bisection_error / ball_radius);
+  const MesherCriteria criteria(params.poisson_angle_deg,
+                                params.poisson_radius_spacings * spacing_m,
+                                params.poisson_distance_spacings * spacing_m);
+  MesherTriangulation triangulation;
+  Complex complex(triangulation);
+  const MesherTraits traits;
+  constexpr int kInitialPoints = 20;  // make_surface_mesh's default
+  traits.construct_initial_points_object()(implicit, CGAL::inserter(triangulation), kInitialPoints);
+  Mesher mesher(complex, implicit, traits, criteria);
+  // make_surface_mesh's refine_mesh, one refinement step at a time, under the vertex cap.
+  const double cap = params.poisson_max_vertices_per_point * static_cast<double>(n);
+  CGAL::Null_mesh_visitor visitor;
+  mesher.init();
+  while (!mesher.is_algorithm_done()) {
+    if (static_cast<double>(triangulation.number_of_vertices()) > cap) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "poisson: the surface mesher passed %.0f vertices (%g per point) without "
+                    "meeting its criteria",
+                    cap, params.poisson_max_vertices_per_point);
+      result.failure = text;
+      return result;
+    }
+    mesher.one_step(visitor);
+  }
+  if (triangulation.number_of_vertices() == 0) {
+    result.failure = "poisson: the mesher found no surface";
+    return result;
+  }
+  SurfaceMesh surface;
+  CGAL::facets_in_complex_2_to_triangle_mesh(complex, surface);
   result.failure = close_and_orient(surface, "poisson");
-  if (result.failure.empty()) result.mesh = to_mesh(surface);
+  if (!result.failure.empty()) return result;
+  // Bisection leaves the vertices of a surface closed by the jump at the hull on either side
+  // of it: one outside means the kept part is the leak, not a surface the points enclose.
+  for (const auto v : surface.vertices()) {
+    if (bounded.outside(surface.point(v))) {
+      result.failure =
+          "poisson: the implicit function's inside reaches the edge of its domain (the points "
+          "enclose no volume)";
+      return result;
+    }
+  }
+  result.mesh = to_mesh(surface);
   return result;
 }
 

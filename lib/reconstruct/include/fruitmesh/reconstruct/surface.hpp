@@ -77,6 +77,12 @@ struct SurfaceParams {
   /// volume, 0.1 costs it 1.1% for twice the time (tests/reconstruct/test_surface.cpp).
   double poisson_distance_spacings = 0.25;
   unsigned poisson_seed = 1;  ///< CGAL's default random generator is clock-seeded: reproducible
+  /// Poisson: the surface mesher stops, and the strategy fails, when its triangulation passes
+  /// this many vertices per input point (mirror images count). A mesh that follows the points
+  /// needs about one vertex per point or fewer: 0.51-1.72 (poisson) and 0.15-0.97
+  /// (mirror-poisson) on the 420-view set (docs/strategies.md). A mesher refining without end
+  /// grows by 1.7-5 kB a vertex until memory runs out; the cap holds it to ~50 kB per point.
+  double poisson_max_vertices_per_point = 10.0;
   /// Advancing front: a candidate triangle outside the beta-wedge is refused when its radius
   /// exceeds this many times its neighbour's (CGAL's default 5).
   double afront_radius_ratio = 5.0;
