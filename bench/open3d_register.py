@@ -115,13 +115,18 @@ def main():
             totals[key][2].append(ms)
             line.append("%d/%d %6.0f" % (len(ok), eligible, ms))
         print("%-32s %18s %18s" % (view, line[0], line[1]))
+    timed = {"o3d": "one thread, scene loading included, template prepared once",
+             "fm": "the whole process: start-up, loading, template, detection"}
     for key, name in (("o3d", "Open3D"), ("fm", "fruitmesh")):
         eligible, ok, ms = totals[key]
         print("%s: found %d of %d eligible (%.1f%%), mean translation %.2f mm, long axis "
-              "%.2f deg, %.0f ms per scene (fruitmesh: whole process incl. loading)" % (
+              "%.2f deg, %.0f ms per scene (%s)" % (
                   name, len(ok), eligible, 100.0 * len(ok) / max(1, eligible),
                   sum(r["t_mm"] for r in ok) / max(1, len(ok)),
-                  sum(r["axis_deg"] for r in ok) / max(1, len(ok)), sum(ms) / max(1, len(ms))))
+                  sum(r["axis_deg"] for r in ok) / max(1, len(ok)), sum(ms) / max(1, len(ms)),
+                  timed[key]))
+    print("per-scene time ratio Open3D / fruitmesh: %.1f" % (
+        sum(totals["o3d"][2]) / max(1e-9, sum(totals["fm"][2]))))
 
 
 if __name__ == "__main__":

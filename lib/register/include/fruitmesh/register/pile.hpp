@@ -45,7 +45,7 @@ struct TemplateParams {
 
 /// A template mesh prepared for matching: dense surface samples with normals (the ICP target),
 /// a voxel-averaged feature cloud with FPFH, and the sizes every detection parameter is
-/// derived from. Building it costs 30-50 ms for the YCB pear; build once, detect in many scenes.
+/// derived from. Building it costs about 6 ms for the YCB pear; build once, detect in many scenes.
 class PoseTemplate {
  public:
   /// Throws Error for a mesh without faces, with a face index out of range, a non-finite
