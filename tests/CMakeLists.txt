@@ -38,7 +38,7 @@ fruitmesh_add_test(test_cli
 add_dependencies(test_cli fruitmesh)
 fruitmesh_add_test(test_reconstruct
   SOURCES reconstruct/test_convex_hull.cpp reconstruct/test_surface.cpp
-  LIBS fruitmesh::reconstruct)
+  LIBS fruitmesh::reconstruct fruitmesh::volume)
 fruitmesh_add_test(test_weight
   SOURCES weight/test_models.cpp weight/test_estimate.cpp weight/test_batch.cpp
           weight/test_standing.cpp

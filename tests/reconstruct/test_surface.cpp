@@ -13,6 +13,7 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/reconstruct/surface.hpp"
+#include "fruitmesh/volume/mesh_repair.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -225,11 +226,11 @@ FruitPoints top_view(double half_width, const auto& height_at) {
   return input;
 }
 
-// The box's footprint is the lattice's extent, 20 x 20 mm. The cells' outline, moved half
-// a cell inward, lies on average at the outermost points; those sit up to a quarter pixel
-// inside the box edge (jitter pushes the outer ones out of the box), 0.06 mm on average,
-// and the cell alignment adds +-half a cell per side, partly cancelling: measured -2.1%
-// (about 0.1 mm per side). 3%.
+// The box's footprint is the lattice's extent, 20 x 20 mm. The cells' outline, moved a
+// quarter cell inward (no further, so that no cell's quad folds), lies on average a quarter
+// cell outside the outermost points; those sit up to a quarter pixel inside the box edge, and
+// the cell alignment adds +-half a cell per side, partly cancelling: measured +2.1% (about
+// 0.1 mm per side). 3%.
 constexpr double kBoxTolerance = 0.03;
 
 TEST(Heightfield, BoxColumnVolume) {
@@ -239,15 +240,16 @@ TEST(Heightfield, BoxColumnVolume) {
   });
   const SurfaceResult result = reconstruct_surface(SurfaceMethod::kHeightfield, input);
   expect_closed_outward(result);
+  EXPECT_FALSE(self_intersects(result.mesh));
   const double truth = 4 * kHalf * kHalf * kHeight;
-  EXPECT_NEAR(result.volume_m3 / truth - 1.0, 0.0, kBoxTolerance);
+  EXPECT_NEAR(result.volume_m3 / truth - 1.0, 0.0, kBoxTolerance) << result.volume_m3 / truth;
 }
 
-// A dome (hemisphere standing on the table) is its own column volume, 2/3 pi r^3. Its rim is
-// at height 0, so the outline error of the box barely counts; what remains is the top: each
-// cell takes its highest point, up to slope x cell above the cell's mean, partly undone by
-// averaging four cells at each node. Measured +1.1%; 2%.
-constexpr double kDomeTolerance = 0.02;
+// A dome (hemisphere standing on the table) is its own column volume, 2/3 pi r^3. Each cell
+// takes its highest point, up to slope x cell above the cell's mean, partly undone by
+// averaging four cells at each node; the rim's steep boundary cells, moved only a quarter
+// cell inward, add to that. Measured +2.7%; 4%.
+constexpr double kDomeTolerance = 0.04;
 
 TEST(Heightfield, DomeColumnVolume) {
   const FruitPoints input = top_view(kRadius, [](double x, double y) {
@@ -256,6 +258,9 @@ TEST(Heightfield, DomeColumnVolume) {
   });
   const SurfaceResult result = reconstruct_surface(SurfaceMethod::kHeightfield, input);
   expect_closed_outward(result);
+  // Curved boundaries are where half-cell moves folded cells over each other (37 of 42 views
+  // of the synthetic set self-intersected); a quarter cell keeps every quad simple.
+  EXPECT_FALSE(self_intersects(result.mesh));
   EXPECT_NEAR(result.volume_m3 / (kSphereVolume / 2) - 1.0, 0.0, kDomeTolerance);
 }
 
@@ -270,6 +275,7 @@ TEST(Heightfield, StrayPointsAndHolesDoNotBreakTheMesh) {
   input.points = kept;
   const SurfaceResult result = reconstruct_surface(SurfaceMethod::kHeightfield, input);
   expect_closed_outward(result);
+  EXPECT_FALSE(self_intersects(result.mesh));
 }
 
 const SurfaceMethod kAll[] = {SurfaceMethod::kHull,   SurfaceMethod::kAlpha,

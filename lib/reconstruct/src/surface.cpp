@@ -240,9 +240,17 @@ detail::BackendSurface heightfield_surface(const FruitPoints& input, std::size_t
   remove_pinches(grid);
 
   // Nodes are cell corners, (width + 1) x (height + 1); a node's height is the mean of its
-  // occupied cells'. A footprint-boundary node moves half a cell inward on each axis where its
-  // occupied cells lie to one side: a point anywhere in a boundary cell marks the whole cell,
-  // so the cells' outline lies on average half a cell outside the points' (docs/strategies.md).
+  // occupied cells'. A footprint-boundary node moves a quarter cell inward on each axis where
+  // its occupied cells lie to one side: a point anywhere in a boundary cell marks the whole
+  // cell, so the cells' outline lies on average half a cell outside the points'. Half a cell
+  // would undo that on average, but it can put a corner on its cell's diagonal or past it,
+  // folding the quad's triangles over each other (37 of 42 views of the synthetic set
+  // self-intersected); with every corner within a quarter cell of its lattice position on each
+  // axis, two consecutive edges of a quad have along-components of at least 1/2 cell and
+  // cross-components of at most 1/2, so their cross product (each turn of the outline) is at
+  // least 1/4 - 1/4 = 0: a quad can at worst flatten, never fold, and its two triangles never
+  // overlap. The outline is
+  // then a quarter cell outside on average: part of the heightfield's bias (docs/strategies.md).
   const int nw = grid.width() + 1, nh = grid.height() + 1;
   std::vector<std::int64_t> top(static_cast<std::size_t>(nw) * nh, -1);
   Mesh& mesh = result.mesh;
@@ -262,8 +270,9 @@ detail::BackendSurface heightfield_surface(const FruitPoints& input, std::size_t
     }
     double x = a, y = b;
     if (count < 4) {
-      x += 0.5 * ((di > 0) - (di < 0));
-      y += 0.5 * ((dj > 0) - (dj < 0));
+      constexpr double kInward = 0.25;  // cells; see above
+      x += kInward * ((di > 0) - (di < 0));
+      y += kInward * ((dj > 0) - (dj < 0));
     }
     const Vec3 base = n * input.table_offset_m + u * (u0 + x * cell) + v * (v0 + y * cell);
     id = static_cast<std::int64_t>(mesh.vertices.size());
