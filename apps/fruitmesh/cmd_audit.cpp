@@ -94,6 +94,7 @@ void print_text(const std::string& file, const AuditResult& a, const WeldResult&
   if (repair != nullptr) {
     std::cout << "  repair: " << repair->changes.size() << " kinds of change";
     if (repair->holes_left > 0) std::cout << ", " << repair->holes_left << " holes left open";
+    if (repair->self_intersections_left) std::cout << ", faces still cross";
     std::cout << "\n";
     for (const RepairChange& c : repair->changes) std::cout << "    " << c.description << "\n";
   }
@@ -190,6 +191,7 @@ void run_audit(const AuditOptions& options) {
     j["repair"] = {{"out", options.repair_out},
                    {"changes", changes},
                    {"holes_left", repair->holes_left},
+                   {"self_intersections_left", repair->self_intersections_left},
                    {"result", topology_json(analyze_topology(repair->mesh))}};
   }
   if (!options.tets_out.empty()) j["tets_out"] = options.tets_out;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
 
 #include "fruitmesh/core/error.hpp"
@@ -12,6 +13,7 @@
 #include "fruitmesh/core/primitives.hpp"
 #include "fruitmesh/volume/exact_volume.hpp"
 #include "fruitmesh/volume/mesh_repair.hpp"
+#include "fruitmesh/volume/tetgen_volume.hpp"
 #include "test_support.hpp"
 
 namespace fruitmesh {
@@ -98,13 +100,19 @@ TEST(RepairMesh, TurnsAnInsideOutMeshOutwardAndLeavesLargeHoles) {
   EXPECT_FALSE(analyze_topology(open.mesh).closed);
 }
 
+/// The YCB mesh whose path names `object` ("016_pear"), or an empty path when shared/data is
+/// not beside this checkout.
+std::filesystem::path ycb_mesh(const std::string& object) {
+  for (const auto& path : test::ycb_meshes()) {
+    if (path.string().find(object) != std::string::npos) return path;
+  }
+  return {};
+}
+
 TEST(RepairMesh, ClosesTheYcbPearsCoincidentVertices) {
-  const auto meshes = test::ycb_meshes();
-  const auto pear = std::find_if(meshes.begin(), meshes.end(), [](const auto& p) {
-    return p.string().find("016_pear") != std::string::npos;
-  });
-  if (pear == meshes.end()) GTEST_SKIP() << "shared/data/ycb is not beside this checkout";
-  const Mesh mesh = read_mesh(*pear).mesh;
+  const auto pear = ycb_mesh("016_pear");
+  if (pear.empty()) GTEST_SKIP() << "shared/data/ycb is not beside this checkout";
+  const Mesh mesh = read_mesh(pear).mesh;
   const RepairResult r = repair_mesh(mesh);
   // shared/data/ycb/README.md: two pairs of coincident vertices, 4 degenerate faces once
   // welded.
@@ -121,6 +129,29 @@ TEST(RepairMesh, ClosesTheYcbPearsCoincidentVertices) {
   constexpr double kSliverRelTol = 1e-12;
   const double before = exact_volume_m3(mesh);
   EXPECT_NEAR(exact_volume_m3(r.mesh), before, kSliverRelTol * before);
+}
+
+// 015_peach as shipped has faces that really cross (15824 and 15825 through 12206,
+// docs/audit.md), so TetGen refuses it. The local remeshing removes the crossing: the result is
+// closed, manifold and outward, TetGen fills it, and the three faces' neighbourhood holds so
+// little volume that the exact figure moves by 2.5e-13 relative (measured).
+TEST(RepairMesh, RemovesTheYcbPeachsCrossingFaces) {
+  const auto peach = ycb_mesh("015_peach");
+  if (peach.empty()) GTEST_SKIP() << "shared/data/ycb is not beside this checkout";
+  const Mesh mesh = read_mesh(peach).mesh;
+  ASSERT_TRUE(self_intersects(mesh));
+  const RepairResult r = repair_mesh(mesh);
+  EXPECT_FALSE(r.self_intersections_left);
+  EXPECT_EQ(change_count(r, "self_intersections_removed"), 3u);
+  EXPECT_FALSE(self_intersects(r.mesh));
+  const MeshTopology t = analyze_topology(r.mesh);
+  EXPECT_TRUE(t.closed && t.oriented && t.manifold);
+  constexpr double kRemeshRelTol = 1e-9;  // a local remeshing of three faces of 16k
+  const double before = exact_volume_m3(mesh), after = exact_volume_m3(r.mesh);
+  EXPECT_NEAR(after, before, kRemeshRelTol * before);
+  // TetGen's sum equals the exact volume to rounding (docs/audit.md: 2e-16 elsewhere).
+  constexpr double kTetgenRelTol = 1e-12;
+  EXPECT_NEAR(tetgen_volume(r.mesh).volume_m3, after, kTetgenRelTol * after);
 }
 
 }  // namespace

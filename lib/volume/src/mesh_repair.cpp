@@ -9,6 +9,7 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
@@ -257,6 +258,32 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
          count_text(flipped, "face", "faces") +
              " reversed to agree with their neighbours and "
              "face outward");
+
+  // Crossing faces last (the face correspondence above is lost once faces are replaced):
+  // CGAL's local repair (experimental in 5.5) smooths the crossing faces' neighbourhood or
+  // removes it and fills the hole. Its result is taken only when every crossing is gone and
+  // the surface is still closed, then oriented by nesting (which needs no crossings); else the
+  // surface stays as it was and the crossings are reported as left.
+  if (CGAL::is_closed(surface)) {
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> crossing;
+    PMP::self_intersections(surface, std::back_inserter(crossing));
+    if (!crossing.empty()) {
+      std::set<SurfaceMesh::Face_index> involved;
+      for (const auto& [a, b] : crossing) involved.insert({a, b});
+      SurfaceMesh attempt = surface;
+      const bool solved = PMP::experimental::remove_self_intersections(attempt);
+      attempt.collect_garbage();
+      if (solved && CGAL::is_closed(attempt)) {
+        PMP::orient_to_bound_a_volume(attempt);
+        result.mesh = to_mesh(attempt);
+        record("self_intersections_removed", involved.size(),
+               count_text(involved.size(), "crossing face", "crossing faces") +
+                   " and their neighbourhood remeshed so that no two faces cross");
+      } else {
+        result.self_intersections_left = true;
+      }
+    }
+  }
   record("unreferenced_vertices", input_topology.unreferenced_vertices,
          count_text(input_topology.unreferenced_vertices, "vertex", "vertices") +
              " no face used dropped");

@@ -27,16 +27,18 @@ struct RepairParams {
 /// One kind of change, how often it was made, and what it means.
 struct RepairChange {
   /// "weld", "degenerate_faces", "cancelling_faces", "duplicate_faces",
-  /// "split_non_manifold_vertices", "holes_filled", "faces_flipped", "unreferenced_vertices"
+  /// "split_non_manifold_vertices", "holes_filled", "faces_flipped", "unreferenced_vertices",
+  /// "self_intersections_removed"
   std::string kind;
   std::size_t count = 0;    ///< vertices, faces or holes concerned
   std::string description;  ///< one line for people
 };
 
 struct RepairResult {
-  Mesh mesh;                          ///< the repaired mesh
-  std::vector<RepairChange> changes;  ///< only kinds with a non-zero count, in repair order
-  std::size_t holes_left = 0;         ///< holes larger than params.max_hole_edges
+  Mesh mesh;                             ///< the repaired mesh
+  std::vector<RepairChange> changes;     ///< only kinds with a non-zero count, in repair order
+  std::size_t holes_left = 0;            ///< holes larger than params.max_hole_edges
+  bool self_intersections_left = false;  ///< faces still cross after CGAL's local repair
 };
 
 /// Repairs in this order: weld vertices at bit-identical positions; drop faces that repeat a
@@ -44,7 +46,9 @@ struct RepairResult {
 /// fins) and same-direction copies of a face; split non-manifold vertices and orient
 /// faces consistently (CGAL orient_polygon_soup); fill holes up to max_hole_edges; when the
 /// result is closed, orient every component to bound a volume (orient_to_bound_a_volume);
-/// drop vertices no face uses. Error for a mesh with no faces or a face index out of range.
+/// drop vertices no face uses; and when a closed result still has crossing faces, remesh them
+/// locally (CGAL's experimental remove_self_intersections) and orient again. Error for a mesh
+/// with no faces or a face index out of range.
 RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params = {});
 
 }  // namespace fruitmesh
