@@ -12,6 +12,8 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/boost/graph/helpers.h>
 
@@ -280,6 +282,16 @@ BackendSurface advancing_front_surface(const std::vector<Vec3>& points,
   if (!CGAL::is_closed(surface)) {
     result.failure = "advancing front: hole filling left the surface open";
     return result;
+  }
+  // The front folds over itself where it meets itself at an angle (22 of 42 mirror-completed
+  // views crossed themselves, so TetGen refused them): CGAL's local remeshing of the crossing
+  // faces, kept only when it leaves none and the surface closed.
+  if (PMP::does_self_intersect(surface)) {
+    SurfaceMesh attempt = surface;
+    if (PMP::experimental::remove_self_intersections(attempt)) {
+      attempt.collect_garbage();
+      if (CGAL::is_closed(attempt)) surface = std::move(attempt);
+    }
   }
   // One closed component: the sign of its volume says which way it faces.
   if (PMP::volume(surface) < 0) PMP::reverse_face_orientations(surface);
