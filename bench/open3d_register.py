@@ -67,10 +67,7 @@ def open3d_poses(scene_path, model, model_fpfh, voxel, count):
 def score(root, view, truth, objects, template_model, cache):
     result = {"objects": [{"T_camera_model": T} for T in objects],
               "template_model": template_model}
-    rows = ev.evaluate_view(root, view, truth, result, cache)
-    eligible = [r for r in rows if r["visible"] >= ev.MIN_VISIBLE]
-    ok = [r for r in eligible if r["t_mm"] is not None and r["t_mm"] < ev.TRANSLATION_OK_MM
-          and r["axis_deg"] < ev.AXIS_OK_DEG]
+    eligible, ok = ev.found(ev.evaluate_view(root, view, truth, result, cache))
     return len(eligible), ok
 
 

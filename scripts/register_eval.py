@@ -133,6 +133,14 @@ def angle_deg(a, b):
     return math.degrees(math.acos(max(-1.0, min(1.0, dot / (na * nb)))))
 
 
+def found(rows):
+    """(eligible, found) rows: at least MIN_VISIBLE visible; of those, within both bounds."""
+    eligible = [r for r in rows if r["visible"] >= MIN_VISIBLE]
+    ok = [r for r in eligible if r["t_mm"] is not None and r["t_mm"] < TRANSLATION_OK_MM
+          and r["axis_deg"] < AXIS_OK_DEG]
+    return eligible, ok
+
+
 def evaluate_view(root, view, truth, result, mesh_cache):
     stem = os.path.splitext(os.path.basename(view))[0]
     model = result["template_model"]
@@ -192,9 +200,7 @@ def main():
         rows = evaluate_view(args.dataset, view, truth, result, mesh_cache)
         times.append(wall)
         detect_ms.append(result["timings_ms"]["detect"])
-        eligible = [r for r in rows if r["visible"] >= MIN_VISIBLE]
-        ok = [r for r in eligible if r["t_mm"] is not None and r["t_mm"] < TRANSLATION_OK_MM
-              and r["axis_deg"] < AXIS_OK_DEG]
+        eligible, ok = found(rows)
         if not args.json:
             errs = " ".join("%d:%.0f%%/%s/%s" % (
                 r["object"], 100 * r["visible"],
@@ -204,9 +210,7 @@ def main():
                 view, len(ok), len(eligible), len(result["objects"]),
                 result["timings_ms"]["detect"], wall, errs))
         all_rows += rows
-    eligible = [r for r in all_rows if r["visible"] >= MIN_VISIBLE]
-    ok = [r for r in eligible if r["t_mm"] is not None and r["t_mm"] < TRANSLATION_OK_MM
-          and r["axis_deg"] < AXIS_OK_DEG]
+    eligible, ok = found(all_rows)
     summary = {
         "views": len(times),
         "objects": len(all_rows),

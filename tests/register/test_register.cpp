@@ -398,7 +398,7 @@ RenderedPile render_pile(int count) {
       if (z > 0.0) out.cloud.points.push_back(view.back_project(u, v, z));
     }
   }
-  const Mat4 T_camera_world = rig::rigid_inverse(camera.T_world_camera);
+  const Mat4 T_camera_world = rigid_inverse(camera.T_world_camera);
   for (const Mat4& T : pile.T_world_model) out.T_camera_model.push_back(T_camera_world * T);
   return out;
 }

@@ -12,7 +12,6 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
-#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/boost/graph/helpers.h>
@@ -26,6 +25,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "fruitmesh/detail/remove_crossings.hpp"
 #include "fruitmesh/detail/surface_mesh.hpp"
 #include "surface_backends.hpp"
 
@@ -286,13 +286,7 @@ BackendSurface advancing_front_surface(const std::vector<Vec3>& points,
   // The front folds over itself where it meets itself at an angle (22 of 42 mirror-completed
   // views crossed themselves, so TetGen refused them): CGAL's local remeshing of the crossing
   // faces, kept only when it leaves none and the surface closed.
-  if (PMP::does_self_intersect(surface)) {
-    SurfaceMesh attempt = surface;
-    if (PMP::experimental::remove_self_intersections(attempt)) {
-      attempt.collect_garbage();
-      if (CGAL::is_closed(attempt)) surface = std::move(attempt);
-    }
-  }
+  if (PMP::does_self_intersect(surface)) remove_crossings(surface);
   // One closed component: the sign of its volume says which way it faces.
   if (PMP::volume(surface) < 0) PMP::reverse_face_orientations(surface);
   result.mesh = to_mesh(surface);

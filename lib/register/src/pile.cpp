@@ -20,18 +20,6 @@
 namespace fruitmesh {
 namespace {
 
-Vec3 apply(const Mat4& T, const Vec3& p) {
-  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
-}
-
-Mat4 rigid_inverse(const Mat4& T) {
-  Mat4 inv = Mat4::Identity();
-  const Mat3 Rt = T.topLeftCorner<3, 3>().transpose();
-  inv.topLeftCorner<3, 3>() = Rt;
-  inv.topRightCorner<3, 1>() = -Rt * T.topRightCorner<3, 1>();
-  return inv;
-}
-
 class Clock {
  public:
   double ms() const {
@@ -150,6 +138,7 @@ struct SceneFeatures {
   std::vector<Vec3> points;
   std::vector<Vec3> normals;  // toward the camera
   std::vector<Fpfh> fpfh;     // empty for point-pair voting
+  KdTree tree{{}};            // over `points`, for voting and verification
 };
 
 SceneFeatures scene_features(const std::vector<Vec3>& points, const PoseTemplate& model,
@@ -157,7 +146,7 @@ SceneFeatures scene_features(const std::vector<Vec3>& points, const PoseTemplate
   SceneFeatures out;
   out.points = voxelize(points, nullptr, model.feature_spacing_m()).points;
   if (out.points.size() < std::max<std::size_t>(model.params().normal_k, 3)) return out;
-  const KdTree tree(out.points);
+  KdTree tree(out.points);
   NormalParams normal_params;
   normal_params.k = model.params().normal_k;
   out.normals = estimate_normals(tree, normal_params);  // eqs. 1-2
@@ -165,10 +154,12 @@ SceneFeatures scene_features(const std::vector<Vec3>& points, const PoseTemplate
     FeatureParams fp;
     fp.radius_m = model.params().fpfh_radius_factor * model.feature_spacing_m();
     out.fpfh = compute_fpfh(tree, out.normals, fp);
+    out.tree = std::move(tree);
   } else {
     Voxelized coarse = voxelize(out.points, &out.normals, model.pair_spacing_m());
     out.points = std::move(coarse.points);
     out.normals = std::move(coarse.normals);
+    out.tree = KdTree(out.points);
   }
   return out;
 }
@@ -179,7 +170,7 @@ std::vector<std::size_t> explained_points(const std::vector<Vec3>& points, const
   std::vector<std::size_t> out;
   Neighbor nearest;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (dense.nearest_within(apply(T_model_camera, points[i]), distance, nearest)) {
+    if (dense.nearest_within(transform_point(T_model_camera, points[i]), distance, nearest)) {
       out.push_back(i);
     }
   }
@@ -235,28 +226,12 @@ class DepthGrid {
   std::unordered_map<std::int64_t, double> nearest_;
 };
 
-// Share of the template's camera-facing feature points, posed by T_camera_model, that lie
-// more than `tolerance` in front of the observed surface along their viewing ray.
-double free_space_violation(const PoseTemplate& model, const Mat4& T_camera_model,
-                            const DepthGrid& grid, double tolerance) {
-  const Mat3 R = T_camera_model.topLeftCorner<3, 3>();
-  std::size_t facing = 0, violating = 0;
-  for (std::size_t i = 0; i < model.feature_points().size(); ++i) {
-    const Vec3 q = apply(T_camera_model, model.feature_points()[i]);
-    if ((R * model.feature_normals()[i]).dot(-q) <= 0.0) continue;
-    ++facing;
-    const double z = grid.observed_z(q);
-    if (z > 0.0 && z > q.z() + tolerance) ++violating;
-  }
-  return facing == 0 ? 1.0 : static_cast<double>(violating) / static_cast<double>(facing);
-}
-
 // Fills in an object's pose and fit figures from its final ICP and the scene points it
 // explains (camera frame).
 void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>& explained,
               const PoseTemplate& model) {
   o.T_camera_model = rigid_inverse(fine.T_target_source);
-  o.centre_camera = apply(o.T_camera_model, model.centroid());
+  o.centre_camera = transform_point(o.T_camera_model, model.centroid());
   o.fitness = fine.fitness;
   o.rmse_m = fine.rmse_m;
   o.icp_iterations = fine.iterations;
@@ -273,7 +248,7 @@ void assess_axis(DetectedObject& o, const std::vector<Vec3>& explained, const Po
   const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
   std::vector<Vec3> in_model;
   in_model.reserve(explained.size());
-  for (const Vec3& q : explained) in_model.push_back(apply(T_model_camera, q));
+  for (const Vec3& q : explained) in_model.push_back(transform_point(T_model_camera, q));
   const Vec3 info = rotation_information(in_model, model, explain_distance);
   o.axis_sigma_deg =
       info[0] > 0.0 ? o.rmse_m / std::sqrt(info[0]) * 180.0 / std::numbers::pi : 180.0;
@@ -309,19 +284,27 @@ struct SearchContext {
   double table_tolerance;
 };
 
-// A pose is plausible when the camera did not see through its camera-facing side and it does
-// not sink into the table (objects rest on it or on each other).
-bool plausible(const PoseTemplate& model, const Mat4& T_camera_model, const SearchContext& ctx) {
-  if (free_space_violation(model, T_camera_model, ctx.grid, ctx.free_space_tolerance) >
-      ctx.params.max_free_space_violation) {
-    return false;
+// A pose is plausible when the camera did not see through its camera-facing side (no more
+// than max_free_space_violation of the camera-facing feature points lie further than the
+// tolerance in front of the observed surface along their viewing ray) and it does not sink
+// into the table (objects rest on it or on each other). One pass over the posed points.
+bool plausible(const Mat4& T_camera_model, const SearchContext& ctx) {
+  const PoseTemplate& model = ctx.model;
+  const Mat3 R = T_camera_model.topLeftCorner<3, 3>();
+  std::size_t facing = 0, violating = 0, below = 0;
+  for (std::size_t i = 0; i < model.feature_points().size(); ++i) {
+    const Vec3 q = transform_point(T_camera_model, model.feature_points()[i]);
+    if (ctx.table.signed_distance_m(q) < -ctx.table_tolerance) ++below;
+    if ((R * model.feature_normals()[i]).dot(-q) <= 0.0) continue;
+    ++facing;
+    const double z = ctx.grid.observed_z(q);
+    if (z > 0.0 && z > q.z() + ctx.free_space_tolerance) ++violating;
   }
-  std::size_t below = 0;
-  for (const Vec3& m : model.feature_points()) {
-    if (ctx.table.signed_distance_m(apply(T_camera_model, m)) < -ctx.table_tolerance) ++below;
-  }
-  return static_cast<double>(below) <=
-         ctx.params.max_table_penetration * static_cast<double>(model.feature_points().size());
+  const double violation =
+      facing == 0 ? 1.0 : static_cast<double>(violating) / static_cast<double>(facing);
+  return violation <= ctx.params.max_free_space_violation &&
+         static_cast<double>(below) <=
+             ctx.params.max_table_penetration * static_cast<double>(model.feature_points().size());
 }
 
 // The points of `points` within `radius` of `centre`, by their kd-tree.
@@ -347,7 +330,8 @@ std::vector<Vec3> gather(const std::vector<Vec3>& points, const std::vector<std:
 bool same_pose(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance) {
   const Mat4 ai = rigid_inverse(a), bi = rigid_inverse(b);
   const Mat3 d = ai.topLeftCorner<3, 3>().transpose() * bi.topLeftCorner<3, 3>();
-  return (apply(ai, model.centroid()) - apply(bi, model.centroid())).norm() < distance &&
+  return (transform_point(ai, model.centroid()) - transform_point(bi, model.centroid())).norm() <
+             distance &&
          Eigen::AngleAxisd(d).angle() < 10.0 * std::numbers::pi / 180.0;
 }
 
@@ -370,7 +354,7 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   // Hypotheses as T_model_scene, the direction ICP runs in (scene points onto the template).
   std::vector<Mat4> hypotheses;
   if (voting) {
-    for (const CoarseHypothesis& h : model.pairs().vote(sf.points, sf.normals)) {
+    for (const CoarseHypothesis& h : model.pairs().vote(sf.tree, sf.normals)) {
       hypotheses.push_back(rigid_inverse(h.T_target_source));
     }
   } else {
@@ -384,18 +368,18 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   Clock verify_clock;
   // Verification: a few ICP steps on the scene points near each hypothesis; a pose that puts
   // the template where the camera saw through is dropped, the rest scored by points explained.
-  const KdTree scene_tree(sf.points);
   const double reach = model.radius_m() + ctx.icp_fine.max_distance_m;
   IcpParams verify = ctx.icp_fine;
   verify.max_iterations = p.verify_iterations;
   std::vector<std::pair<std::size_t, Mat4>> verified;
   for (const Mat4& T : hypotheses) {
-    const std::vector<Vec3> local = gather(
-        sf.points, near_indices(scene_tree, apply(rigid_inverse(T), model.centroid()), reach),
-        p.max_icp_points);
+    const std::vector<Vec3> local =
+        gather(sf.points,
+               near_indices(sf.tree, transform_point(rigid_inverse(T), model.centroid()), reach),
+               p.max_icp_points);
     if (local.size() < 6) continue;
     const IcpResult r = icp(local, model.coarse(), model.feature_normals(), T, verify);
-    if (!plausible(model, rigid_inverse(r.T_target_source), ctx)) continue;
+    if (!plausible(rigid_inverse(r.T_target_source), ctx)) continue;
     verified.emplace_back(
         explained_points(local, model.dense(), r.T_target_source, ctx.explain_distance).size(),
         r.T_target_source);
@@ -409,6 +393,7 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   // the one explaining most points within the tight score distance.
   IcpResult fine;
   std::vector<std::size_t> near;
+  std::vector<Vec3> near_sample;  // the winner's ICP points, polished on below
   std::size_t best_fine = 0, refined = 0;
   std::vector<Mat4> tried;
   for (const auto& [coarse_score, T] : verified) {
@@ -420,11 +405,11 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
     }
     tried.push_back(T);
     std::vector<std::size_t> n =
-        near_indices(points_tree, apply(rigid_inverse(T), model.centroid()), reach);
-    const std::vector<Vec3> near_points = gather(points, n, p.max_icp_points);
+        near_indices(points_tree, transform_point(rigid_inverse(T), model.centroid()), reach);
+    std::vector<Vec3> near_points = gather(points, n, p.max_icp_points);
     if (near_points.size() < 6) continue;
     const IcpResult r = icp(near_points, model.coarse(), model.feature_normals(), T, ctx.icp_fine);
-    if (!plausible(model, rigid_inverse(r.T_target_source), ctx)) continue;
+    if (!plausible(rigid_inverse(r.T_target_source), ctx)) continue;
     ++refined;
     const std::size_t score =
         explained_points(near_points, model.dense(), r.T_target_source, ctx.score_distance).size();
@@ -432,6 +417,7 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
       best_fine = score;
       fine = r;
       near = std::move(n);
+      near_sample = std::move(near_points);
     }
   }
   if (best_fine == 0) {
@@ -440,10 +426,9 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   }
   // The winner polished on the dense samples, whose normals are the true surface's.
   {
-    const std::vector<Vec3> near_points = gather(points, near, p.max_icp_points);
     IcpParams polish = ctx.icp_fine;
     polish.max_iterations = p.polish_iterations;
-    fine = icp(near_points, model.dense(), model.dense_normals(), fine.T_target_source, polish);
+    fine = icp(near_sample, model.dense(), model.dense_normals(), fine.T_target_source, polish);
   }
   times.refine += refine_clock.ms();
   const std::vector<Vec3> all_near = gather(points, near, near.size());
@@ -465,7 +450,7 @@ double visible_fraction(const DetectedObject& o, const std::vector<Vec3>& explai
   const Mat3 R = o.T_camera_model.topLeftCorner<3, 3>();
   const std::vector<Vec3>& pts = model.dense().points();
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Vec3 p = apply(o.T_camera_model, pts[i]);
+    const Vec3 p = transform_point(o.T_camera_model, pts[i]);
     if ((R * model.dense_normals()[i]).dot(-p) > 0.0) facing.push_back(p);
   }
   const std::size_t expected = occupied_voxels(facing, voxel);
@@ -492,19 +477,20 @@ void joint_refinement(std::vector<Found>& objects, const std::vector<Vec3>& abov
       const Mat4 T_model_camera = rigid_inverse(objects[k].object.T_camera_model);
       for (std::size_t i : near_indices(tree, objects[k].object.centre_camera, reach)) {
         // Bounded by the best owner so far: only a strictly closer object can take the point.
-        if (model.dense().nearest_within(apply(T_model_camera, above[i]), std::sqrt(owner_sq[i]),
-                                         nearest) &&
+        if (model.dense().nearest_within(transform_point(T_model_camera, above[i]),
+                                         std::sqrt(owner_sq[i]), nearest) &&
             nearest.squared_distance_m2 < owner_sq[i]) {
           owner_sq[i] = nearest.squared_distance_m2;
           owner[i] = static_cast<int>(k);
         }
       }
     }
+    std::vector<std::vector<std::size_t>> owned(objects.size());  // increasing indices
+    for (std::size_t i = 0; i < above.size(); ++i) {
+      if (owner[i] >= 0) owned[static_cast<std::size_t>(owner[i])].push_back(i);
+    }
     for (std::size_t k = 0; k < objects.size(); ++k) {
-      std::vector<std::size_t> own;
-      for (std::size_t i = 0; i < above.size(); ++i) {
-        if (owner[i] == static_cast<int>(k)) own.push_back(i);
-      }
+      const std::vector<std::size_t>& own = owned[k];
       if (own.size() < 6) continue;
       const IcpResult fine =
           icp(gather(above, own, ctx.params.max_icp_points), model.dense(), model.dense_normals(),
@@ -570,7 +556,6 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   axes_.col(0) = eig.eigenvectors().col(2);
   axes_.col(1) = eig.eigenvectors().col(1);
   axes_.col(2) = axes_.col(0).cross(axes_.col(1));
-  long_axis_ = axes_.col(0);
   Vec3 lo_axes = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 hi_axes = -lo_axes;
   for (const Vec3& q : points) {
@@ -581,9 +566,8 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   extents_m_ = hi_axes - lo_axes;
   for (const Vec3& q : points) radius_m_ = std::max(radius_m_, (q - centroid_).norm());
   const Voxelized features = voxelize(points, &normals, feature_spacing_m_);
-  feature_points_ = features.points;
   feature_normals_ = features.normals;
-  coarse_ = KdTree(feature_points_);
+  coarse_ = KdTree(features.points);
   pair_spacing_m_ = params.pair_spacing_factor * diameter_m_;
   const Voxelized pair_points = voxelize(features.points, &features.normals, pair_spacing_m_);
   PpfParams pp;

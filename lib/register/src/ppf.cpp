@@ -97,10 +97,15 @@ std::uint32_t PpfModel::key(const Vec3& p1, const Vec3& n1, const Vec3& p2, cons
 
 std::vector<CoarseHypothesis> PpfModel::vote(const std::vector<Vec3>& points,
                                              const std::vector<Vec3>& normals) const {
+  return vote(KdTree(points), normals);
+}
+
+std::vector<CoarseHypothesis> PpfModel::vote(const KdTree& tree,
+                                             const std::vector<Vec3>& normals) const {
+  const std::vector<Vec3>& points = tree.points();
   if (points.size() != normals.size()) throw Error("point-pair voting: sizes differ");
   std::vector<CoarseHypothesis> poses;
   if (points.size() < 2) return poses;
-  const KdTree tree(points);
   const auto bins = static_cast<std::size_t>(params_.angle_bins);
   const double bin_width = 2.0 * std::numbers::pi / static_cast<double>(bins);
   const double bins_per_radian = 1.0 / bin_width;

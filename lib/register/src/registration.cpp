@@ -41,10 +41,6 @@ std::vector<std::size_t> nearest_features(const FpfhIndex& index,
   return out;
 }
 
-Vec3 apply(const Mat4& T, const Vec3& p) {
-  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
-}
-
 // Edge-length consistency of two pairs: rigid motion keeps the distance between them.
 bool lengths_agree(double ds, double dt, double similarity) {
   return ds >= similarity * dt && dt >= similarity * ds;
@@ -55,7 +51,7 @@ std::size_t count_inliers(const std::vector<Vec3>& source, const std::vector<Vec
                           double distance_sq) {
   std::size_t n = 0;
   for (const Correspondence& c : pairs) {
-    if ((apply(T, source[c.source]) - target[c.target]).squaredNorm() <= distance_sq) ++n;
+    if ((transform_point(T, source[c.source]) - target[c.target]).squaredNorm() <= distance_sq) ++n;
   }
   return n;
 }
@@ -66,7 +62,7 @@ CoarseHypothesis refine(const std::vector<Vec3>& source, const std::vector<Vec3>
                         double distance_sq) {
   std::vector<Vec3> s, t;
   for (const Correspondence& c : pairs) {
-    if ((apply(T, source[c.source]) - target[c.target]).squaredNorm() <= distance_sq) {
+    if ((transform_point(T, source[c.source]) - target[c.target]).squaredNorm() <= distance_sq) {
       s.push_back(source[c.source]);
       t.push_back(target[c.target]);
     }
@@ -301,7 +297,7 @@ IcpResult icp(const std::vector<Vec3>& source, const KdTree& target,
     double distance_sq = 0.0;  // of the pair distances, which the gate compares
     const double gate_sq = out.gate_m * out.gate_m;
     for (const Vec3& s : source) {
-      const Vec3 mapped = apply(out.T_target_source, s);
+      const Vec3 mapped = transform_point(out.T_target_source, s);
       Neighbor nearest;
       // The gate bounds the search itself: a point with no partner inside it costs little.
       if (!target.nearest_within(mapped, out.gate_m, nearest)) continue;

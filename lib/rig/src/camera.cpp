@@ -68,12 +68,4 @@ Mat4 top_down_camera_pose(const Vec3& target_world, double height_m, double roll
   return T;
 }
 
-Mat4 rigid_inverse(const Mat4& T_a_b) {
-  Mat4 T_b_a = Mat4::Identity();
-  const Mat3 R = T_a_b.topLeftCorner<3, 3>().transpose();
-  T_b_a.topLeftCorner<3, 3>() = R;
-  T_b_a.topRightCorner<3, 1>() = -R * T_a_b.topRightCorner<3, 1>();
-  return T_b_a;
-}
-
 }  // namespace fruitmesh::rig

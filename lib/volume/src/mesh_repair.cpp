@@ -9,7 +9,6 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
-#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
@@ -24,6 +23,7 @@
 #include "face_cleanup.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/detail/remove_crossings.hpp"
 #include "fruitmesh/detail/surface_mesh.hpp"
 
 namespace fruitmesh {
@@ -170,7 +170,6 @@ bool self_intersects(const Mesh& mesh) {
   if (soup.polygons.empty()) return false;
   SurfaceMesh surface;
   build_surface(soup, surface, "self-intersection test");
-  if (!PMP::does_self_intersect(surface)) return false;
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
   PMP::self_intersections(surface, std::back_inserter(pairs));
   for (const auto& [f, g] : pairs) {
@@ -241,8 +240,11 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
 
   // Outward: PMP's nesting-aware orientation needs a closed surface free of self-intersections;
   // otherwise a closed surface is turned inside out as a whole if its volume is negative.
+  // (Orienting moves no point, so the crossings found here are still the crossings below.)
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> crossing;
   if (CGAL::is_closed(surface)) {
-    if (!PMP::does_self_intersect(surface)) {
+    PMP::self_intersections(surface, std::back_inserter(crossing));
+    if (crossing.empty()) {
       PMP::orient_to_bound_a_volume(surface);
     } else if (PMP::volume(surface) < 0) {
       PMP::reverse_face_orientations(surface);
@@ -259,29 +261,20 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
              " reversed to agree with their neighbours and "
              "face outward");
 
-  // Crossing faces last (the face correspondence above is lost once faces are replaced):
-  // CGAL's local repair (experimental in 5.5) smooths the crossing faces' neighbourhood or
-  // removes it and fills the hole. Its result is taken only when every crossing is gone and
-  // the surface is still closed, then oriented by nesting (which needs no crossings); else the
-  // surface stays as it was and the crossings are reported as left.
-  if (CGAL::is_closed(surface)) {
-    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> crossing;
-    PMP::self_intersections(surface, std::back_inserter(crossing));
-    if (!crossing.empty()) {
-      std::set<SurfaceMesh::Face_index> involved;
-      for (const auto& [a, b] : crossing) involved.insert({a, b});
-      SurfaceMesh attempt = surface;
-      const bool solved = PMP::experimental::remove_self_intersections(attempt);
-      attempt.collect_garbage();
-      if (solved && CGAL::is_closed(attempt)) {
-        PMP::orient_to_bound_a_volume(attempt);
-        result.mesh = to_mesh(attempt);
-        record("self_intersections_removed", involved.size(),
-               count_text(involved.size(), "crossing face", "crossing faces") +
-                   " and their neighbourhood remeshed so that no two faces cross");
-      } else {
-        result.self_intersections_left = true;
-      }
+  // Crossing faces last (the face correspondence above is lost once faces are replaced),
+  // remeshed when CGAL's local repair leaves none, then oriented by nesting; else the surface
+  // stays as it was and the crossings are reported as left.
+  if (!crossing.empty()) {
+    std::set<SurfaceMesh::Face_index> involved;
+    for (const auto& [a, b] : crossing) involved.insert({a, b});
+    if (detail::remove_crossings(surface)) {
+      PMP::orient_to_bound_a_volume(surface);
+      result.mesh = to_mesh(surface);
+      record("self_intersections_removed", involved.size(),
+             count_text(involved.size(), "crossing face", "crossing faces") +
+                 " and their neighbourhood remeshed so that no two faces cross");
+    } else {
+      result.self_intersections_left = true;
     }
   }
   record("unreferenced_vertices", input_topology.unreferenced_vertices,

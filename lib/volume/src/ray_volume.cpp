@@ -63,7 +63,6 @@ struct RayCaster::Impl {
   std::vector<Vec3> vertices;        ///< relative to centre, double
   std::vector<Triangle> faces;
   double scale = 0;  ///< bounding-box diagonal, metres
-  int threads = 1;
 
   ~Impl() {
     if (scene != nullptr) rtcReleaseScene(scene);
@@ -139,7 +138,6 @@ RayCaster::RayCaster(const Mesh& mesh, int threads) : impl_(std::make_unique<Imp
   if (mesh.faces.empty()) throw Error("ray casting needs a mesh with faces");
   if (threads < 1) throw Error("ray casting: thread count must be at least 1");
   Impl& m = *impl_;
-  m.threads = threads;
   Eigen::AlignedBox3d bounds;
   for (const Triangle& f : mesh.faces) {
     for (const std::uint32_t v : f) {

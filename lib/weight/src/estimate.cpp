@@ -23,10 +23,6 @@ auto timed(std::vector<std::pair<std::string, double>>& timings, const char* nam
   return result;
 }
 
-Vec3 transform_point(const Mat4& T, const Vec3& p) {
-  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
-}
-
 }  // namespace
 
 VolumeMethod volume_method_from_name(const std::string& name) {

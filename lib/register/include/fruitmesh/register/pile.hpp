@@ -54,7 +54,7 @@ class PoseTemplate {
 
   const KdTree& dense() const { return dense_; }                             ///< template frame
   const std::vector<Vec3>& dense_normals() const { return dense_normals_; }  ///< outward
-  const std::vector<Vec3>& feature_points() const { return feature_points_; }
+  const std::vector<Vec3>& feature_points() const { return coarse_.points(); }
   /// The feature points' kd-tree: the ICP target while a pose is still rough.
   const KdTree& coarse() const { return coarse_; }
   const std::vector<Vec3>& feature_normals() const { return feature_normals_; }  ///< outward
@@ -66,24 +66,23 @@ class PoseTemplate {
   double pair_spacing_m() const { return pair_spacing_m_; }
   double dense_spacing_m() const { return dense_spacing_m_; }
   double area_m2() const { return area_m2_; }
-  double radius_m() const { return radius_m_; }  ///< farthest surface point from the centroid
-  Vec3 centroid() const { return centroid_; }    ///< of the solid (of the surface if open)
-  Vec3 long_axis() const { return long_axis_; }  ///< unit first principal axis of the surface
-  Mat3 axes() const { return axes_; }            ///< principal axes, columns, long first
-  Vec3 extents_m() const { return extents_m_; }  ///< surface extent along each of them
+  double radius_m() const { return radius_m_; }    ///< farthest surface point from the centroid
+  Vec3 centroid() const { return centroid_; }      ///< of the solid (of the surface if open)
+  Vec3 long_axis() const { return axes_.col(0); }  ///< unit first principal axis of the surface
+  Mat3 axes() const { return axes_; }              ///< principal axes, columns, long first
+  Vec3 extents_m() const { return extents_m_; }    ///< surface extent along each of them
 
  private:
   TemplateParams params_;
   KdTree dense_;
   std::vector<Vec3> dense_normals_;
-  std::vector<Vec3> feature_points_;
   KdTree coarse_;
   std::vector<Vec3> feature_normals_;
   std::vector<Fpfh> features_;
   std::unique_ptr<PpfModel> ppf_;
   double diameter_m_ = 0, feature_spacing_m_ = 0, pair_spacing_m_ = 0, dense_spacing_m_ = 0,
          area_m2_ = 0;
-  Vec3 centroid_ = Vec3::Zero(), long_axis_ = Vec3::UnitX();
+  Vec3 centroid_ = Vec3::Zero();
   Mat3 axes_ = Mat3::Identity();
   Vec3 extents_m_ = Vec3::Zero();
   double radius_m_ = 0.0;

@@ -109,6 +109,9 @@ class PpfModel {
   /// the pooled votes. Throws Error if the sizes differ.
   std::vector<CoarseHypothesis> vote(const std::vector<Vec3>& points,
                                      const std::vector<Vec3>& normals) const;
+  /// The same, on the scene's kd-tree (its points are the scene points), for a caller that
+  /// needs the tree afterwards too.
+  std::vector<CoarseHypothesis> vote(const KdTree& scene, const std::vector<Vec3>& normals) const;
 
   const PpfParams& params() const { return params_; }
   std::size_t pairs() const { return entries_.size(); }

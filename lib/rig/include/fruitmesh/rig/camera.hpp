@@ -36,12 +36,4 @@ struct Camera {
 /// world -y (a right-handed turn about the camera's z axis). Error unless height_m > 0.
 Mat4 top_down_camera_pose(const Vec3& target_world, double height_m, double roll_deg);
 
-/// Inverse of a rigid transform (rotation and translation only): T_b_a from T_a_b.
-Mat4 rigid_inverse(const Mat4& T_a_b);
-
-/// Applies a transform to a point.
-inline Vec3 transform_point(const Mat4& T, const Vec3& p) {
-  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
-}
-
 }  // namespace fruitmesh::rig
