@@ -1,6 +1,7 @@
-// The per-cloud pipeline's speed, stage by stage, on one core: load, plane, outlier removal,
-// veil filter, clustering, the whole segmentation, smoothing, frame, mirror completion, hull,
-// and the whole estimate. Each stage gets the input it gets inside estimate_fruit.
+// The per-cloud pipeline's speed, stage by stage, on one core: load, plane, the neighbour
+// search (tree and grid), outlier removal, veil filter, clustering, the whole segmentation,
+// smoothing, frame, mirror completion, hull, and the whole estimate. Each stage gets the input it
+// gets inside estimate_fruit.
 //   FRUITMESH_BENCH_CLOUD=/tmp/speed_scan/clouds/fruit01_h0.35_r000.ply bench_pipeline
 // Without FRUITMESH_BENCH_CLOUD the cloud is the closed-form scan of tests/weight (a 20 mm
 // sphere on a table seen from 0.35 m), written to a temporary binary PLY for the load stage.
@@ -111,6 +112,22 @@ void BM_RemoveStatisticalOutliers(benchmark::State& state) {
   count_points(state, in.above.size());
 }
 BENCHMARK(BM_RemoveStatisticalOutliers)->Unit(benchmark::kMillisecond);
+
+/// The one neighbour search of the segmentation (k = 20 over the points above the plane),
+/// over a kd-tree and over the grid.
+void BM_NeighborListsTree(benchmark::State& state) {
+  const Inputs& in = inputs();
+  for (auto _ : state) benchmark::DoNotOptimize(knn_lists(KdTree(in.above.points), 20));
+  count_points(state, in.above.size());
+}
+BENCHMARK(BM_NeighborListsTree)->Unit(benchmark::kMillisecond);
+
+void BM_NeighborListsGrid(benchmark::State& state) {
+  const Inputs& in = inputs();
+  for (auto _ : state) benchmark::DoNotOptimize(knn_lists(in.above.points, 20));
+  count_points(state, in.above.size());
+}
+BENCHMARK(BM_NeighborListsGrid)->Unit(benchmark::kMillisecond);
 
 void BM_RemoveVeilPoints(benchmark::State& state) {
   const Inputs& in = inputs();

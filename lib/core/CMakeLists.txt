@@ -5,6 +5,7 @@ fruitmesh_add_module(core
     src/error.cpp
     src/file_io.cpp
     src/kdtree.cpp
+    src/knn_grid.cpp
     src/mesh_io.cpp
     src/mesh_topology.cpp
     src/normals.cpp

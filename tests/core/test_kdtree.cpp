@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <string>
@@ -298,9 +299,8 @@ TEST(KdTree, OwnsItsPointsAndSurvivesMoves) {
 
 // Row i of knn_lists is the k nearest other points of point i: brute force's first k after
 // dropping i, up to which of the ties at the k-th distance.
-void expect_lists_match_brute_force(const std::vector<Vec3>& points, std::size_t k) {
-  const KdTree tree(points);
-  const NeighborLists lists = knn_lists(tree, k);
+void expect_rows_match_brute_force(const std::vector<Vec3>& points, const NeighborLists& lists,
+                                   std::size_t k) {
   ASSERT_EQ(lists.size(), points.size());
   EXPECT_EQ(lists.k, k);
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -309,14 +309,24 @@ void expect_lists_match_brute_force(const std::vector<Vec3>& points, std::size_t
                              [&](const auto& entry) { return entry.second == i; }));
     const std::size_t expected = std::min(k, truth.size());
     ASSERT_EQ(lists.row_end(i) - lists.row_begin(i), expected) << i;
+    std::vector<std::size_t> row;
     for (std::size_t j = 0; j < expected; ++j) {
       const std::size_t at = lists.row_begin(i) + j;
       EXPECT_NE(lists.indices[at], i);
       EXPECT_TRUE(same_distance(lists.squared_distances_m2[at], truth[j].first)) << i << " " << j;
       EXPECT_TRUE(same_distance(lists.squared_distances_m2[at],
                                 squared_distance(points[lists.indices[at]], points[i])));
+      row.push_back(lists.indices[at]);
     }
+    std::sort(row.begin(), row.end());
+    EXPECT_EQ(std::adjacent_find(row.begin(), row.end()), row.end()) << "repeated in row " << i;
   }
+}
+
+// Both ways of building the lists: over a tree, and over the grid of the points alone.
+void expect_lists_match_brute_force(const std::vector<Vec3>& points, std::size_t k) {
+  expect_rows_match_brute_force(points, knn_lists(KdTree(points), k), k);
+  expect_rows_match_brute_force(points, knn_lists(points, k), k);
 }
 
 TEST(NeighborLists, MatchBruteForceOnACubeAndWithDuplicates) {
@@ -332,6 +342,48 @@ TEST(NeighborLists, MatchBruteForceOnACubeAndWithDuplicates) {
   // Fewer points than k: every other point.
   expect_lists_match_brute_force({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 2, 0)}, 20);
   EXPECT_EQ(knn_lists(KdTree({}), 5).size(), 0U);
+  EXPECT_EQ(knn_lists(std::vector<Vec3>{}, 5).size(), 0U);
+  EXPECT_EQ(knn_lists(points, 0).indices.size(), 0U);
+}
+
+// The layouts that exercise the grid's paths: a surface (the scans it is for, most points
+// proven by their cell's block), a dense patch with strays far off (the wider block and the
+// tree), a crowd of coincident points (one bucket holding everything), a line, a far outlier
+// that makes the grid too fine (the tree for all), and coordinates a kilometre from the origin.
+TEST(NeighborLists, GridMatchesBruteForceOnSurfacesStraysAndDegenerateSets) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 2e-4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> shell;  // a 20 mm sphere's upper half seen through 0.2 mm depth noise
+  for (int i = 0; i < 2000; ++i) {
+    const double z = u(rng), phi = 2 * std::numbers::pi * u(rng), r = std::sqrt(1 - z * z);
+    shell.emplace_back(0.02 * r * std::cos(phi), 0.02 * r * std::sin(phi), 0.02 * z + noise(rng));
+  }
+  expect_lists_match_brute_force(shell, 20);
+
+  std::vector<Vec3> strays = shell;
+  for (int i = 0; i < 40; ++i) strays.emplace_back(0.2 * u(rng), 0.2 * u(rng), 0.1 + 0.1 * u(rng));
+  expect_lists_match_brute_force(strays, 20);
+
+  std::vector<Vec3> crowd(300, Vec3(0.01, 0.02, 0.03));
+  for (int i = 0; i < 300; ++i) crowd.emplace_back(0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng));
+  expect_lists_match_brute_force(crowd, 12);
+
+  std::vector<Vec3> line;
+  for (int i = 0; i < 400; ++i) line.emplace_back(1e-3 * i, 0.0, 0.0);
+  expect_lists_match_brute_force(line, 8);
+
+  std::vector<Vec3> far_outlier = shell;
+  far_outlier.emplace_back(5e3, 0.0, 0.0);
+  expect_lists_match_brute_force(far_outlier, 20);
+
+  std::vector<Vec3> offset;
+  for (const Vec3& p : shell) offset.push_back(p + Vec3(1e3, -1e3, 5e2));
+  expect_lists_match_brute_force(offset, 20);
+
+  std::vector<Vec3> bad = shell;
+  bad[7].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(knn_lists(bad, 20), Error);
 }
 
 TEST(NeighborLists, RestrictKeepsTheSubsetsOwnNeighboursRenumbered) {

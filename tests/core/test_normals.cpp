@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
 
@@ -11,6 +12,59 @@
 
 namespace fruitmesh {
 namespace {
+
+// A random rotation's matrix times diag(eigenvalues) times its transpose.
+Mat3 with_eigenvalues(const Vec3& eigenvalues, std::mt19937& rng) {
+  std::normal_distribution<double> gauss(0, 1);
+  const Eigen::Quaterniond q(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
+  const Mat3 r = q.normalized().toRotationMatrix();
+  return r * eigenvalues.asDiagonal() * r.transpose();
+}
+
+// Against Eigen's iterative (QL) solver on covariances of every shape a neighbourhood can
+// have: thin planes (the normals we need), exact planes, round blobs, and lines (no normal).
+TEST(SmallestEigenpair, MatchesEigensIterativeSolver) {
+  // The smallest eigenvalue agrees to this fraction of the largest: both solvers are backward
+  // stable, so each is off by a few ulps of the matrix's norm.
+  constexpr double kValueTol = 1e-13;
+  // The other two come from a quadratic, whose roots lose half their digits when they nearly
+  // coincide (sqrt of the rounding, ~1e-8): they only have to tell a plane from a line.
+  constexpr double kUpperValueTol = 3e-8;
+  // The eigenvector's error is the matrix's rounding over the gap to the middle eigenvalue;
+  // every planar case below has a gap of at least 1e-3 of the largest, so 1e-10 in |cos|
+  // leaves four orders of magnitude of margin.
+  constexpr double kVectorTol = 1e-10;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<Vec3> spectra = {{1e-6, 1.0, 2.0},  {0.0, 0.5, 1.0},  {0.01, 0.3, 0.9},
+                                     {1e-3, 1.0, 1.0},  {0.2, 0.21, 1.0}, {1e-12, 1e-3, 1.0},
+                                     {4e-8, 1e-6, 3e-6}};
+  for (int trial = 0; trial < 200; ++trial) {
+    for (const Vec3& spectrum : spectra) {
+      const double unit = std::pow(10.0, -8.0 * u(rng));  // from m^2 of millimetre patches up
+      const Mat3 a = with_eigenvalues(spectrum * unit, rng);
+      const Eigen::SelfAdjointEigenSolver<Mat3> reference(a);
+      const SmallestEigenpair got = smallest_eigenpair(a);
+      const double largest = reference.eigenvalues()(2);
+      EXPECT_NEAR(got.smallest, reference.eigenvalues()(0), kValueTol * largest);
+      EXPECT_NEAR(got.middle, reference.eigenvalues()(1), kUpperValueTol * largest);
+      EXPECT_NEAR(got.largest, largest, kUpperValueTol * largest);
+      EXPECT_NEAR(got.vector.norm(), 1.0, 1e-15);
+      EXPECT_NEAR(std::abs(got.vector.dot(reference.eigenvectors().col(0))), 1.0, kVectorTol)
+          << spectrum.transpose();
+    }
+  }
+  // A line has a double zero eigenvalue: its middle one is zero to rounding, which is what
+  // tells the plane fit that no normal exists.
+  const SmallestEigenpair line = smallest_eigenpair(with_eigenvalues({0, 0, 1e-6}, rng));
+  EXPECT_LT(line.middle, 1e-12 * line.largest);
+  EXPECT_EQ(smallest_eigenpair(Mat3::Zero()).vector, Vec3::Zero());
+  // Only the upper triangle is read.
+  Mat3 upper = with_eigenvalues({0.01, 0.5, 1.0}, rng);
+  const SmallestEigenpair full = smallest_eigenpair(upper);
+  upper.triangularView<Eigen::StrictlyLower>().setConstant(7.0);
+  EXPECT_EQ(smallest_eigenpair(upper).vector, full.vector);
+}
 
 TEST(Normals, PlaneAndSphereMatchTheirAnalyticNormals) {
   std::vector<Vec3> plane;

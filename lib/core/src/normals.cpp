@@ -1,7 +1,7 @@
 #include "fruitmesh/core/normals.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "fruitmesh/core/error.hpp"
@@ -19,28 +19,50 @@ struct LocalPlane {
   bool planar = false;
 };
 
-// Point i and the first k - 1 neighbours of its row (eqs. 1-2).
+// Newton steps on the characteristic polynomial at most: from 0 the error falls as the square
+// once the step is below the gap to the middle eigenvalue, so a well-separated plane converges
+// in 3-4 steps; a repeated smallest eigenvalue converges only linearly, and its normal is
+// undefined anyway.
+constexpr int kMaxNewtonSteps = 16;
+
+// A step below this fraction of the trace changes the root by less than its rounding.
+constexpr double kNewtonRelStep = 1e-16;
+
+// The middle eigenvalue must exceed this fraction of the largest for a neighbourhood to span
+// a plane: below it the points lie on a line (or coincide) to rounding.
+constexpr double kPlanarEigenvalueRatio = 1e-12;
+
+// Point i and the first k - 1 neighbours of its row (eqs. 1-2). Offsets from point i, summed
+// in one pass: they are a few millimetres where the coordinates are tenths of a metre, so the
+// moments lose nothing to cancellation.
 LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
                            std::size_t i, std::size_t k) {
   const std::size_t begin = lists.row_begin(i);
   const std::size_t end = std::min(lists.row_end(i), begin + (k - 1));
-  LocalPlane plane;
-  plane.mean = points[i];
-  for (std::size_t j = begin; j < end; ++j) plane.mean += points[lists.indices[j]];
-  plane.mean /= static_cast<double>(end - begin + 1);
-  Mat3 covariance = (points[i] - plane.mean) * (points[i] - plane.mean).transpose();  // eq. 1
+  const Vec3& p = points[i];
+  Vec3 sum = Vec3::Zero();
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   for (std::size_t j = begin; j < end; ++j) {
-    const Vec3 d = points[lists.indices[j]] - plane.mean;
-    covariance += d * d.transpose();
+    const Vec3 d = points[lists.indices[j]] - p;
+    sum += d;
+    xx += d.x() * d.x();
+    xy += d.x() * d.y();
+    xz += d.x() * d.z();
+    yy += d.y() * d.y();
+    yz += d.y() * d.z();
+    zz += d.z() * d.z();
   }
-  // eq. 2, ascending. The closed-form 3x3 solver (as PCL's eigen33) is ~3x faster than the
-  // iterative one; a plane's smallest eigenvalue lies far below the other two, where its
-  // eigenvector is well conditioned (tests compare normals against analytic surfaces).
-  Eigen::SelfAdjointEigenSolver<Mat3> solver;
-  solver.computeDirect(covariance);
-  plane.normal = solver.eigenvectors().col(0);
-  plane.planar =
-      solver.eigenvalues()(1) > 1e-12 * solver.eigenvalues()(2) && plane.normal.allFinite();
+  const double count = static_cast<double>(end - begin + 1);  // point i, at offset 0
+  const Vec3 mean_offset = sum / count;
+  Mat3 scatter;  // eq. 1: sum of (q - mean)(q - mean)^T = sum d d^T - count * mean mean^T
+  scatter << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  scatter.noalias() -= count * mean_offset * mean_offset.transpose();
+  const SmallestEigenpair eigen = smallest_eigenpair(scatter);  // eq. 2
+  LocalPlane plane;
+  plane.mean = p + mean_offset;
+  plane.normal = eigen.vector;
+  plane.planar = eigen.middle > kPlanarEigenvalueRatio * eigen.largest &&
+                 eigen.vector.squaredNorm() > 0 && eigen.vector.allFinite();
   return plane;
 }
 
@@ -61,6 +83,50 @@ void check_lists(const std::vector<Vec3>& points, const NeighborLists& lists, st
 }
 
 }  // namespace
+
+SmallestEigenpair smallest_eigenpair(const Mat3& a_in) {
+  SmallestEigenpair result;
+  // Scaled to unit largest entry, so that the cubic's coefficients neither under- nor overflow.
+  const Mat3 u = a_in.selfadjointView<Eigen::Upper>();
+  const double scale = u.cwiseAbs().maxCoeff();
+  if (!(scale > 0) || !std::isfinite(scale)) return result;
+  const Mat3 a = u / scale;
+  // det(a - x I) = -x^3 + c2 x^2 - c1 x + c0.
+  const double c2 = a.trace();
+  const double c1 = a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1) + a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2) +
+                    a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
+  const double c0 = a.determinant();
+  // Newton from 0: the polynomial is positive and decreasing left of its smallest root and
+  // convex there (its second derivative vanishes at c2 / 3, the mean eigenvalue), so the
+  // iterates rise monotonically to the root. A step that stops rising is the root's rounding.
+  double x = 0;
+  for (int step = 0; step < kMaxNewtonSteps; ++step) {
+    const double value = ((c2 - x) * x - c1) * x + c0;
+    const double slope = (2 * c2 - 3 * x) * x - c1;
+    if (!(slope < 0)) break;
+    const double dx = -value / slope;
+    if (!(dx > 0)) break;
+    x += dx;
+    if (dx <= kNewtonRelStep * c2) break;
+  }
+  // The other two from their sum and product: s = c2 - x, q = c1 - x s.
+  const double sum = c2 - x, product = std::max(0.0, c1 - x * sum);
+  const double largest = 0.5 * (sum + std::sqrt(std::max(0.0, sum * sum - 4 * product)));
+  const double middle = largest > 0 ? product / largest : 0.0;
+  result.smallest = x * scale;
+  result.middle = middle * scale;
+  result.largest = largest * scale;
+  // The kernel of a - x I: the largest cross product of two of its rows.
+  Mat3 m = a;
+  m.diagonal().array() -= x;
+  const Vec3 c01 = m.row(0).cross(m.row(1)), c02 = m.row(0).cross(m.row(2)),
+             c12 = m.row(1).cross(m.row(2));
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  const Vec3& best = n01 >= n02 ? (n01 >= n12 ? c01 : c12) : (n02 >= n12 ? c02 : c12);
+  const double norm = std::sqrt(std::max({n01, n02, n12}));
+  if (norm > 0 && std::isfinite(norm)) result.vector = best / norm;
+  return result;
+}
 
 std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const NeighborLists& lists,
                                    const NormalParams& params) {

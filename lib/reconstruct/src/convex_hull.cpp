@@ -4,10 +4,12 @@
 
 #include "fruitmesh/reconstruct/convex_hull.hpp"
 
-#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/Convex_hull_traits_3.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "fruitmesh/core/error.hpp"
@@ -19,7 +21,30 @@ namespace fruitmesh {
 namespace {
 
 using detail::Point;
-using detail::SurfaceMesh;
+
+// The traits CGAL picks for a Surface_mesh output: exact orientation tests against the three
+// points of each facet (Tag_true), never against a rounded plane.
+using HullTraits = CGAL::Convex_hull_traits_3<detail::Kernel, CGAL::Default, CGAL::Tag_true>;
+
+/// CGAL's quickhull written straight into an indexed triangle set (vertices are input points).
+/// CGAL 5.5.1's public overload for that output picks the kernel itself as traits, whose
+/// rounded facet planes put points of a sphere cap centimetres outside (test
+/// SphereCapContainsEveryPoint); the same output with the exact traits is the wrapper that
+/// overload uses, given HullTraits. It skips the Surface_mesh and its copy from quickhull's
+/// triangulation through a hash map, a sixth of the hull's time on a 1,200-point fruit.
+Mesh quickhull(const std::vector<Point>& input) {
+  std::vector<Point> points;
+  std::vector<std::array<std::uint32_t, 3>> faces;
+  CGAL::Convex_hull_3::internal::Indexed_triangle_set<decltype(points), decltype(faces)> out(points,
+                                                                                             faces);
+  CGAL::convex_hull_3(input.begin(), input.end(), out, HullTraits());
+  Mesh mesh;
+  mesh.vertices.reserve(points.size());
+  for (const Point& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+  mesh.faces.reserve(faces.size());
+  for (const auto& f : faces) mesh.faces.push_back({f[0], f[1], f[2]});
+  return mesh;
+}
 
 /// The 26 directions of a cube's faces, edges and corners: their extreme points span an
 /// inner polytope that holds most of a convex blob's points.
@@ -55,9 +80,7 @@ std::vector<std::size_t> hull_candidates(const std::vector<Vec3>& points) {
   std::vector<Point> inner_points;
   for (std::size_t i : extreme)
     inner_points.emplace_back(points[i].x(), points[i].y(), points[i].z());
-  SurfaceMesh inner_surface;
-  CGAL::convex_hull_3(inner_points.begin(), inner_points.end(), inner_surface);
-  const Mesh inner = detail::to_mesh(inner_surface);
+  const Mesh inner = quickhull(inner_points);
 
   std::vector<std::size_t> all(points.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
@@ -129,21 +152,18 @@ HullResult convex_hull(const std::vector<Vec3>& points, const HullParams& params
   }
   result.candidate_points = input.size();
 
-  // Output into a Surface_mesh: CGAL 5.5.1's overload that writes an indexed triangle set
-  // directly returned hulls with input points outside them on sphere-cap clouds (measured:
-  // 14.8 mm outside on a 1648-point cap, where the Surface_mesh output has none).
-  SurfaceMesh surface;
-  CGAL::convex_hull_3(input.begin(), input.end(), surface);
-  result.mesh = detail::to_mesh(surface);
-  // Coplanar input gives a flat polygon, collinear input a segment: neither bounds a volume.
-  if (result.mesh.faces.size() < 4) {
+  result.mesh = quickhull(input);
+  // Points that span a volume make quickhull grow a triangulated sphere (a 2-D triangulation
+  // data structure, each face with three neighbours): closed and consistently oriented by
+  // construction, with F = 2V - 4 faces (Euler's formula). Coplanar points make a fan over
+  // their polygon instead (F = V - 2, and CGAL 5.5.1 numbers its last faces past the
+  // vertices), collinear ones a segment without faces: neither bounds a volume, and neither
+  // passes this count, so no index of theirs is ever read.
+  if (result.mesh.faces.size() < 4 ||
+      result.mesh.faces.size() + 4 != 2 * result.mesh.vertices.size()) {
     throw Error("convex hull input spans no volume (coplanar or collinear points)");
   }
-  // A Surface_mesh is manifold and consistently oriented by construction (one halfedge per
-  // directed edge), so closed is the one property left to check; the positive volume below
-  // confirms the orientation is outward. (The full analyze_topology, a sort of every
-  // halfedge, took a tenth of the hull's time.)
-  result.watertight = CGAL::is_closed(surface);
+  result.watertight = true;  // the sphere above; the positive volume below: facing outward
   result.volume_m3 = signed_volume_m3(result.mesh);  // eq. (10), outward faces: positive
   if (!(result.volume_m3 > 0)) throw Error("convex hull input spans no volume (coplanar points)");
   return result;

@@ -16,7 +16,7 @@ OutlierResult remove_statistical_outliers(const PointCloud& cloud, const Outlier
     throw Error("outlier removal: needs more than k = " + std::to_string(k) + " points, got " +
                 std::to_string(n));
   }
-  return remove_statistical_outliers(knn_lists(KdTree(cloud.points), k), params);
+  return remove_statistical_outliers(knn_lists(cloud.points, k), params);
 }
 
 OutlierResult remove_statistical_outliers(const NeighborLists& lists, const OutlierParams& params) {

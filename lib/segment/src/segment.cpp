@@ -94,7 +94,7 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
   const PointCloud above_cloud = select_points(cloud, above);
   const std::size_t veil_others = params.veil.k > 0 ? params.veil.k - 1 : 0;
   const std::size_t k = std::max({params.outliers.k, veil_others, params.neighbors_k});
-  const NeighborLists above_neighbors = knn_lists(KdTree(above_cloud.points), k);
+  const NeighborLists above_neighbors = knn_lists(above_cloud.points, k);
 
   // Statistical outlier removal (eqs. 1-3) on everything above the plane.
   const OutlierResult filtered = remove_statistical_outliers(above_neighbors, params.outliers);

@@ -12,7 +12,7 @@ VeilResult remove_veil_points(const PointCloud& cloud, const VeilParams& params)
   if (params.max_incidence_deg == 90 || cloud.size() < params.k) {
     return remove_veil_points(cloud, NeighborLists{}, params);
   }
-  return remove_veil_points(cloud, knn_lists(KdTree(cloud.points), params.k - 1), params);
+  return remove_veil_points(cloud, knn_lists(cloud.points, params.k - 1), params);
 }
 
 VeilResult remove_veil_points(const PointCloud& cloud, const NeighborLists& lists,

@@ -40,4 +40,21 @@ std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const Neighb
 std::vector<Vec3> smooth_to_local_planes(const std::vector<Vec3>& points,
                                          const NeighborLists& lists, std::size_t k);
 
+/// The eigenvalues of a symmetric positive semi-definite 3x3 matrix (a covariance) and a unit
+/// eigenvector of the smallest, the normal of a local plane fit (paper 001, eq. 2).
+struct SmallestEigenpair {
+  double smallest = 0;         ///< to a few ulps of the largest
+  double middle = 0;           ///< these two from a quadratic: to ~1e-8 of the largest when they
+  double largest = 0;          ///< nearly coincide, enough to tell a plane from a line
+  Vec3 vector = Vec3::Zero();  ///< unit eigenvector of `smallest`; zero when the smallest
+                               ///< eigenvalue is not simple (a line or a point has no normal)
+};
+
+/// Newton's method on the characteristic polynomial from 0, which converges to the smallest
+/// root from below without overshoot (the polynomial is convex there), then the eigenvector
+/// as the largest cross product of two rows of A - smallest I. No trigonometry, unlike the
+/// closed form for all three: a fifth of the time, with the same accuracy where a normal is
+/// defined (tests compare it with Eigen's iterative solver). Only the upper triangle is read.
+SmallestEigenpair smallest_eigenpair(const Mat3& a);
+
 }  // namespace fruitmesh

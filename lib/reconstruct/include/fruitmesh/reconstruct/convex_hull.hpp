@@ -31,7 +31,8 @@ struct HullResult {
   std::size_t input_points = 0;  ///< points given
   std::size_t thinned_points = 0;    ///< points left after thinning (input_points without it)
   std::size_t candidate_points = 0;  ///< points left for quickhull after the cull
-  bool watertight = false;           ///< closed, manifold and consistently oriented
+  bool watertight = false;           ///< closed, manifold and consistently oriented: always,
+                                     ///< once a hull is returned (quickhull's sphere)
 };
 
 /// Convex hull of `points` (metres). Throws Error for fewer than four points, non-finite

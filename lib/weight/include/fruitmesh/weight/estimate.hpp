@@ -62,8 +62,11 @@ struct EstimateParams {
                                  ///< before the frame and hull (core/normals.hpp); 0 = off
   FrameParams frame;
   MirrorParams mirror;
-  HullParams hull{.thin_cell_m = 1.5e-3};  ///< 1.5 mm cells: the hull's time falls by a
-                                           ///< third at 0.35 m for ~0.2% of volume
+  /// 1.5 mm cells: the hull's time falls by a third at 0.35 m for ~0.2% of volume. Without
+  /// the interior cull: after thinning, the completed shell has few points inside its hull
+  /// (the cull removed 0-14% of them on four views) and the cull cost more than it saved
+  /// (quickhull 2-12% faster without it).
+  HullParams hull{.cull_interior = false, .thin_cell_m = 1.5e-3};
   SurfaceParams surface;  ///< the other strategies' rules (all relative to the point spacing)
 };
 
