@@ -96,12 +96,13 @@ struct NeighborLists {
 /// from its own row by index, so exact duplicates of it stay (at distance 0).
 NeighborLists knn_lists(const KdTree& tree, std::size_t k);
 
-/// The same lists for a set of points without a tree (twice as fast on a surface scan): the same
-/// rows, nearest first with ties ordered by index, up to which of several points tied at the k-th
-/// distance a row keeps. The points are binned into cubes about the k-th neighbour distance wide,
-/// and the points of a cube share the 27 cubes around them as candidates; a point whose neighbours
-/// that block cannot prove complete searches a wider block, then a kd-tree. Throws Error for a NaN
-/// or infinite coordinate.
+/// The same lists for a set of points without a tree, in half the time on a surface scan: the
+/// same rows, nearest first with ties ordered by index, up to which of several points tied at
+/// the k-th distance a row keeps. The points are binned into cubes about the k-th neighbour
+/// distance wide, and the points of a cube share the 27 cubes around them as candidates; a
+/// point whose neighbours that block cannot prove complete searches the 125 cubes around it,
+/// and the few left after that search every point (or a kd-tree, when they are many).
+/// Throws Error for a NaN or infinite coordinate.
 NeighborLists knn_lists(const std::vector<Vec3>& points, std::size_t k);
 
 /// The rows of the points `subset` (distinct indices into `lists`), each keeping only the
