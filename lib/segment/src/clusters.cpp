@@ -12,10 +12,12 @@
 namespace fruitmesh {
 namespace {
 
-// Grid cells are this much wider than the tolerance, so that two linked points, whose
-// coordinates differ by at most the tolerance, land in the same or adjacent cells even after
-// the rounding of (x - min) / side (relative error ~1e-16 per step, times at most 2^20 cells).
-constexpr double kCellSideFactor = 1.0 + 1e-6;
+// Cells of the grid path are cubes of side tolerance / sqrt(3) shrunk by this factor: their
+// diagonal stays below the tolerance by far more than the rounding of binning a point
+// ((x - min) / side: ~1e-16 relative per step, at most 2^20 cells), so any two points of one
+// cell are linked without a test, and every pair the test would link lies in cells at most
+// two apart along each axis.
+constexpr double kCliqueSideFactor = 1.0 - 1e-6;
 
 // The grid is used up to this many cells along an axis (keys take 21 bits per axis); a
 // tolerance far below the cloud's extent goes to the kd-tree instead.
@@ -55,10 +57,12 @@ void grow_with_kdtree(const PointCloud& cloud, double tolerance_m, OnComponent&&
   }
 }
 
-// Region growing over a uniform grid of cells a little wider than the tolerance. Each cell
-// keeps its not-yet-reached points at the front of its slot range, so a point taken into a
-// component is never looked at again and the search cost falls as the component grows.
-class Grid {
+// Components over a grid of cells each of which is a clique (any two of its points linked):
+// cells are joined by union-find wherever some pair of their points is linked, first between
+// face-, edge- and corner-adjacent cells, then between cells two apart, most of which the
+// first pass has joined already. Points far apart are never compared, and points of one cell
+// never; the components are those of the point graph, so the same as the kd-tree path's.
+class CliqueGrid {
  public:
   // False when the grid would be too fine (then the kd-tree path runs).
   bool build(const std::vector<Vec3>& points, double tolerance_m) {
@@ -68,7 +72,7 @@ class Grid {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
-    const double side = tolerance_m * kCellSideFactor;
+    const double side = tolerance_m / std::sqrt(3.0) * kCliqueSideFactor;
     if (!((hi - lo).maxCoeff() / side <= kMaxCellsPerAxis)) return false;
 
     std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
@@ -80,11 +84,8 @@ class Grid {
       keyed[i] = {key, i};
     }
     std::sort(keyed.begin(), keyed.end());
-
     slot_point_.resize(n);
     slot_index_.resize(n);
-    slot_of_.resize(n);
-    cell_of_.resize(n);
     for (std::size_t s = 0; s < n; ++s) {
       const auto [key, i] = keyed[s];
       if (cell_key_.empty() || cell_key_.back() != key) {
@@ -93,104 +94,112 @@ class Grid {
       }
       slot_point_[s] = points[i];
       slot_index_[s] = i;
-      slot_of_[i] = s;
-      cell_of_[i] = cell_key_.size() - 1;
     }
-    cell_alive_end_.resize(cell_key_.size());
-    for (std::size_t c = 0; c < cell_key_.size(); ++c) {
-      cell_alive_end_[c] = c + 1 < cell_key_.size() ? cell_begin_[c + 1] : n;
-    }
-    link_neighbour_cells();
+    cell_begin_.push_back(n);
+    parent_.resize(cell_key_.size());
+    for (std::size_t c = 0; c < parent_.size(); ++c) parent_[c] = c;
     return true;
   }
 
-  // Takes point i out of its cell's unreached range.
-  void take(std::size_t i) {
-    const std::size_t c = cell_of_[i];
-    const std::size_t s = slot_of_[i], last = --cell_alive_end_[c];
-    std::swap(slot_point_[s], slot_point_[last]);
-    std::swap(slot_index_[s], slot_index_[last]);
-    slot_of_[slot_index_[s]] = s;
-    slot_of_[slot_index_[last]] = last;
-  }
-
-  // Appends to `component` (and takes) every unreached point linked to point i.
-  void take_linked(std::size_t i, const Vec3& q, double tolerance_sq,
-                   std::vector<std::size_t>& component) {
-    const std::size_t c = cell_of_[i];
-    for (std::size_t k = neighbour_begin_[c]; k < neighbour_begin_[c + 1]; ++k) {
-      const std::size_t nc = neighbour_cells_[k];
-      for (std::size_t s = cell_begin_[nc]; s < cell_alive_end_[nc];) {
-        if (linked(q, slot_point_[s], tolerance_sq)) {
-          const std::size_t j = slot_index_[s];
-          component.push_back(j);
-          take(j);  // moves the cell's last unreached point into slot s
-        } else {
-          ++s;
-        }
+  // Joins every pair of cells holding a linked pair of points.
+  void join_linked_cells(double tolerance_sq) {
+    for (const int reach : {1, 2}) {
+      for (std::size_t c = 0; c < cell_key_.size(); ++c) {
+        for_each_later_cell_within(c, reach, [&](std::size_t other) {
+          const std::size_t a = find(c), b = find(other);
+          if (a != b && cells_linked(c, other, tolerance_sq))
+            parent_[std::max(a, b)] = std::min(a, b);
+        });
       }
     }
+  }
+
+  // Each point's component, as the root cell of its own.
+  std::vector<std::size_t> point_roots() {
+    std::vector<std::size_t> root(slot_index_.size());
+    for (std::size_t c = 0; c < cell_key_.size(); ++c) {
+      const std::size_t r = find(c);
+      for (std::size_t s = cell_begin_[c]; s < cell_begin_[c + 1]; ++s) root[slot_index_[s]] = r;
+    }
+    return root;
   }
 
  private:
-  // For every cell, the occupied cells among its 27 neighbours (itself included).
-  void link_neighbour_cells() {
+  std::size_t find(std::size_t c) {
+    while (parent_[c] != c) {
+      parent_[c] = parent_[parent_[c]];  // path halving
+      c = parent_[c];
+    }
+    return c;
+  }
+
+  bool cells_linked(std::size_t a, std::size_t b, double tolerance_sq) const {
+    for (std::size_t s = cell_begin_[a]; s < cell_begin_[a + 1]; ++s) {
+      for (std::size_t t = cell_begin_[b]; t < cell_begin_[b + 1]; ++t) {
+        if (linked(slot_point_[s], slot_point_[t], tolerance_sq)) return true;
+      }
+    }
+    return false;
+  }
+
+  // Calls visit(other) for the occupied cells after c (in key order) whose offsets from c are
+  // all within `reach` along every axis, and, for reach 2, not all within 1 (those were the
+  // first pass's).
+  template <typename Visit>
+  void for_each_later_cell_within(std::size_t c, int reach, Visit&& visit) const {
     constexpr std::uint64_t kMask = (std::uint64_t{1} << kKeyBits) - 1;
-    neighbour_begin_.assign(1, 0);
-    for (const std::uint64_t key : cell_key_) {
-      const std::int64_t cx = static_cast<std::int64_t>(key >> (2 * kKeyBits));
-      const std::int64_t cy = static_cast<std::int64_t>((key >> kKeyBits) & kMask);
-      const std::int64_t cz = static_cast<std::int64_t>(key & kMask);
-      for (std::int64_t x = cx - 1; x <= cx + 1; ++x) {
-        for (std::int64_t y = cy - 1; y <= cy + 1; ++y) {
-          if (x < 0 || y < 0) continue;
-          // The cells (x, y, cz - 1 .. cz + 1) are consecutive keys.
-          const auto column = [&](std::int64_t z) {
-            return (static_cast<std::uint64_t>(x) << (2 * kKeyBits)) |
-                   (static_cast<std::uint64_t>(y) << kKeyBits) | static_cast<std::uint64_t>(z);
-          };
-          const std::uint64_t first = column(std::max<std::int64_t>(cz - 1, 0));
-          const std::uint64_t last = column(cz + 1);
-          for (auto it = std::lower_bound(cell_key_.begin(), cell_key_.end(), first);
-               it != cell_key_.end() && *it <= last; ++it) {
-            neighbour_cells_.push_back(static_cast<std::size_t>(it - cell_key_.begin()));
-          }
+    const std::uint64_t key = cell_key_[c];
+    const std::int64_t cx = static_cast<std::int64_t>(key >> (2 * kKeyBits));
+    const std::int64_t cy = static_cast<std::int64_t>((key >> kKeyBits) & kMask);
+    const std::int64_t cz = static_cast<std::int64_t>(key & kMask);
+    for (std::int64_t x = cx; x <= cx + reach; ++x) {  // earlier x: earlier keys
+      for (std::int64_t y = std::max<std::int64_t>(cy - reach, 0); y <= cy + reach; ++y) {
+        const bool column_near = x - cx <= 1 && std::abs(y - cy) <= 1;
+        // The cells (x, y, cz - reach .. cz + reach) are consecutive keys.
+        const auto column = [&](std::int64_t z) {
+          return (static_cast<std::uint64_t>(x) << (2 * kKeyBits)) |
+                 (static_cast<std::uint64_t>(y) << kKeyBits) | static_cast<std::uint64_t>(z);
+        };
+        const std::uint64_t first =
+            std::max(column(std::max<std::int64_t>(cz - reach, 0)), key + 1);
+        const std::uint64_t last = column(cz + reach);
+        for (auto it = std::lower_bound(cell_key_.begin(), cell_key_.end(), first);
+             it != cell_key_.end() && *it <= last; ++it) {
+          const std::int64_t z = static_cast<std::int64_t>(*it & kMask);
+          if (reach == 2 && column_near && std::abs(z - cz) <= 1) continue;
+          visit(static_cast<std::size_t>(it - cell_key_.begin()));
         }
       }
-      neighbour_begin_.push_back(neighbour_cells_.size());
     }
   }
 
-  std::vector<Vec3> slot_point_;             // points in cell order
-  std::vector<std::size_t> slot_index_;      // their indices in the cloud
-  std::vector<std::size_t> slot_of_;         // cloud index -> slot
-  std::vector<std::size_t> cell_of_;         // cloud index -> cell
-  std::vector<std::uint64_t> cell_key_;      // increasing
-  std::vector<std::size_t> cell_begin_;      // first slot of each cell
-  std::vector<std::size_t> cell_alive_end_;  // end of each cell's unreached slots
-  std::vector<std::size_t> neighbour_begin_, neighbour_cells_;
+  std::vector<Vec3> slot_point_;         // points in cell order
+  std::vector<std::size_t> slot_index_;  // their indices in the cloud
+  std::vector<std::uint64_t> cell_key_;  // increasing
+  std::vector<std::size_t> cell_begin_;  // first slot of each cell, then n
+  std::vector<std::size_t> parent_;      // union-find over cells
 };
 
-// Seeds in index order and breadth-first growth, as on the kd-tree: the same components.
+// The components in order of their lowest index, each listed in increasing order, as the
+// kd-tree path's seeds in index order find them.
 template <typename OnComponent>
 bool grow_with_grid(const PointCloud& cloud, double tolerance_m, OnComponent&& on_component) {
-  Grid grid;
+  CliqueGrid grid;
   if (!grid.build(cloud.points, tolerance_m)) return false;
-  const std::size_t n = cloud.size();
-  const double tolerance_sq = tolerance_m * tolerance_m;
-  std::vector<bool> visited(n, false);
-  std::vector<std::size_t> component;
-  for (std::size_t seed = 0; seed < n; ++seed) {
-    if (visited[seed]) continue;
-    component.assign(1, seed);
-    grid.take(seed);
-    for (std::size_t head = 0; head < component.size(); ++head) {
-      const std::size_t i = component[head];
-      grid.take_linked(i, cloud.points[i], tolerance_sq, component);
+  grid.join_linked_cells(tolerance_m * tolerance_m);
+  const std::vector<std::size_t> root = grid.point_roots();
+  constexpr std::size_t kUnseen = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> component_of_root(root.size(), kUnseen);
+  std::vector<std::vector<std::size_t>> components;
+  for (std::size_t i = 0; i < root.size(); ++i) {
+    std::size_t& id = component_of_root[root[i]];
+    if (id == kUnseen) {
+      id = components.size();
+      components.emplace_back();
     }
-    for (std::size_t j : component) visited[j] = true;
-    on_component(component);
+    components[id].push_back(i);
   }
+  for (auto& component : components) on_component(component);
   return true;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
 /// Euclidean clustering: connected components of the graph linking points closer than a
-/// tolerance (region growing over a grid of cells one tolerance wide).
+/// tolerance: union-find over a grid of cells whose diagonal is the tolerance, so that each
+/// cell's points are linked among themselves and only points of nearby cells are compared
+/// (a kd-tree's region growing when the grid would be too fine).
 
 #include <cstddef>
 #include <limits>
