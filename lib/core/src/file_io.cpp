@@ -16,6 +16,16 @@
 
 namespace fruitmesh {
 
+namespace {
+
+// Files up to this size are read into memory instead of mapped. Mapping costs a system call
+// each way and a page fault per few pages touched, which on the virtual machines we measure
+// on took more time than reading a 100-500 KB view; a heap buffer the process reuses faults
+// only once. Larger files are mapped, so that no read allocates what the file merely claims.
+constexpr std::size_t kMaxReadBytes = std::size_t{64} << 20;
+
+}  // namespace
+
 MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw_file_error(path, std::string("cannot open: ") + std::strerror(errno));
@@ -25,7 +35,24 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
     throw_file_error(path, "not a regular file");
   }
   size_ = static_cast<std::size_t>(info.st_size);
-  if (size_ > 0) {
+  if (size_ > 0 && size_ <= kMaxReadBytes) {
+    owned_.resize(size_);
+    std::size_t done = 0;
+    while (done < size_) {
+      const ssize_t n = ::read(fd, owned_.data() + done, size_ - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        const int error = errno;
+        ::close(fd);
+        throw_file_error(path, std::string("cannot read: ") + std::strerror(error));
+      }
+      if (n == 0) break;  // the file shrank since fstat: what is there is the file
+      done += static_cast<std::size_t>(n);
+    }
+    size_ = done;
+    owned_.resize(size_);
+    data_ = owned_.data();
+  } else if (size_ > 0) {
     void* mapped = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
     if (mapped == MAP_FAILED) {
       const int error = errno;
@@ -38,7 +65,7 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
 }
 
 MappedFile::~MappedFile() {
-  if (data_) ::munmap(const_cast<char*>(data_), size_);
+  if (data_ && owned_.empty()) ::munmap(const_cast<char*>(data_), size_);
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {

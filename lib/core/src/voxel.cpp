@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <limits>
 #include <string>
-#include <unordered_map>
 
 #include "fruitmesh/core/error.hpp"
 
@@ -22,6 +21,42 @@ std::uint64_t cell_key(const Vec3& p, double cell_m) {
   return axis(0) | axis(1) << 21 | axis(2) << 42;
 }
 
+// Cell key -> dense slot, open addressing with linear probing in a power-of-two table at most
+// half full: a few nanoseconds a lookup where std::unordered_map allocates a node per cell.
+class SlotTable {
+ public:
+  explicit SlotTable(std::size_t expected) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * expected) capacity *= 2;
+    keys_.resize(capacity);
+    slots_.assign(capacity, kEmpty);
+    mask_ = capacity - 1;
+  }
+
+  // The slot of `key`, given the value `next` when the key is new; `inserted` says which.
+  std::size_t find_or_insert(std::uint64_t key, std::size_t next, bool& inserted) {
+    // Fibonacci hashing spreads keys that differ only in their low (z) bits.
+    std::size_t at = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 32) & mask_;
+    while (slots_[at] != kEmpty) {
+      if (keys_[at] == key) {
+        inserted = false;
+        return slots_[at];
+      }
+      at = (at + 1) & mask_;
+    }
+    keys_[at] = key;
+    slots_[at] = next;
+    inserted = true;
+    return next;
+  }
+
+ private:
+  static constexpr std::size_t kEmpty = std::numeric_limits<std::size_t>::max();
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::size_t> slots_;
+  std::size_t mask_ = 0;
+};
+
 }  // namespace
 
 std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell_m,
@@ -31,8 +66,7 @@ std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell
   }
   // Pass 1: each point's cell slot, and per cell the sum of its points (for kCentral) or the
   // mean of all points (for kOutermost).
-  std::unordered_map<std::uint64_t, std::size_t> slot_of;
-  slot_of.reserve(points.size());
+  SlotTable slot_of(points.size());
   std::vector<std::size_t> slot(points.size());
   std::vector<Vec3> sum;
   std::vector<std::size_t> count;
@@ -41,14 +75,15 @@ std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell
     if (!points[i].allFinite()) {
       throw Error("voxel thinning: point " + std::to_string(i) + " has a non-finite coordinate");
     }
-    const auto [it, inserted] = slot_of.try_emplace(cell_key(points[i], cell_m), sum.size());
+    bool inserted = false;
+    const std::size_t s = slot_of.find_or_insert(cell_key(points[i], cell_m), sum.size(), inserted);
     if (inserted) {
       sum.push_back(Vec3::Zero());
       count.push_back(0);
     }
-    slot[i] = it->second;
-    sum[it->second] += points[i];
-    ++count[it->second];
+    slot[i] = s;
+    sum[s] += points[i];
+    ++count[s];
     mean += points[i];
   }
   if (!points.empty()) mean /= static_cast<double>(points.size());

@@ -54,9 +54,15 @@ double fast_median(const std::vector<double>& values, std::vector<double>& scrat
   if (n >= 4 * kMedianSample) {
     scratch.clear();
     for (std::size_t i = 0; i < n; i += n / kMedianSample) scratch.push_back(values[i]);
-    std::sort(scratch.begin(), scratch.end());
-    const double lo = scratch[scratch.size() / 2 - kMedianMargin];
-    const double hi = scratch[scratch.size() / 2 + kMedianMargin];
+    // The two pivots are order statistics of the sample: two selections, not a sort.
+    const auto lo_at =
+        scratch.begin() + static_cast<std::ptrdiff_t>(scratch.size() / 2 - kMedianMargin);
+    const auto hi_at =
+        scratch.begin() + static_cast<std::ptrdiff_t>(scratch.size() / 2 + kMedianMargin);
+    std::nth_element(scratch.begin(), lo_at, scratch.end());
+    const double lo = *lo_at;
+    std::nth_element(lo_at + 1, hi_at, scratch.end());
+    const double hi = *hi_at;
     // Branch-free: which side of a pivot a value falls is a coin toss for the predictor.
     std::size_t below = 0, kept = 0;
     scratch.resize(n);

@@ -10,8 +10,9 @@
 
 namespace fruitmesh {
 
-/// A read-only view of a whole file (memory-mapped), so that readers can check header counts
-/// against the real size before they allocate anything, however large the file.
+/// A read-only view of a whole file, so that readers can check header counts against the real
+/// size before they allocate anything, however large the file: read into memory up to 64 MiB,
+/// memory-mapped beyond.
 class MappedFile {
  public:
   /// Throws Error if the file does not exist, is a directory or cannot be read.
@@ -25,6 +26,7 @@ class MappedFile {
 
  private:
   std::filesystem::path path_;
+  std::string owned_;  // the bytes of a file read into memory; empty when mapped
   const char* data_ = nullptr;
   std::size_t size_ = 0;
 };
