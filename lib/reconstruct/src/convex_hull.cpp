@@ -7,6 +7,7 @@
 #include <CGAL/Convex_hull_traits_3.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -17,19 +18,82 @@
 #include "fruitmesh/core/voxel.hpp"
 #include "fruitmesh/detail/surface_mesh.hpp"
 
-namespace fruitmesh {
-namespace {
+namespace fruitmesh::hull_traits {
 
 using detail::Point;
 
 // The traits CGAL picks for a Surface_mesh output: exact orientation tests against the three
 // points of each facet (Tag_true), never against a rounded plane.
-using HullTraits = CGAL::Convex_hull_traits_3<detail::Kernel, CGAL::Default, CGAL::Tag_true>;
+using Exact = CGAL::Convex_hull_traits_3<detail::Kernel, CGAL::Default, CGAL::Tag_true>;
+
+// CGAL's semi-static error bound for the sign of a 3x3 determinant of differences of doubles,
+// evaluated as CGAL::determinant does (Static_filters/Orientation_3.h), doubled: quickhull
+// runs its predicates with the FPU rounding upward (interval arithmetic's protector), where an
+// operation errs by up to one ulp instead of half.
+constexpr double kDeterminantErrorBound = 2 * 5.1107127829973299e-15;
+// The bound's own range, as CGAL guards it: below, its product may underflow; above, the
+// determinant may overflow.
+constexpr double kMinFilteredMagnitude = 1e-97;
+constexpr double kMaxFilteredMagnitude = 1e102;
+
+// Quickhull picks each facet's farthest outside point with Less_signed_distance_to_plane_3,
+// which the exact traits take from the kernel: interval arithmetic on every call, with a
+// change of FPU mode each time, a sixth of the hull's time. This is the same predicate with a
+// static filter in front, as CGAL has for the orientation test: the sign of
+// det[q - p, r - p, a - b] for the facet (p, q, r), certain when it exceeds the bound, and
+// the kernel's predicate otherwise, so every answer is the exact one.
+class LessSignedDistanceToPlane {
+ public:
+  bool operator()(const Exact::Plane_3& h, const Point& a, const Point& b) const {
+    const Point &p = h.p(), &q = h.q(), &r = h.r();
+    const double qx = q.x() - p.x(), qy = q.y() - p.y(), qz = q.z() - p.z();
+    const double rx = r.x() - p.x(), ry = r.y() - p.y(), rz = r.z() - p.z();
+    const double dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
+    const double max_x = std::max({std::abs(qx), std::abs(rx), std::abs(dx)});
+    const double max_y = std::max({std::abs(qy), std::abs(ry), std::abs(dy)});
+    const double max_z = std::max({std::abs(qz), std::abs(rz), std::abs(dz)});
+    const double lowest = std::min({max_x, max_y, max_z});
+    const double highest = std::max({max_x, max_y, max_z});
+    if (lowest == 0) return false;  // a zero column: the determinant is exactly 0, not less
+    if (lowest >= kMinFilteredMagnitude && highest < kMaxFilteredMagnitude) {
+      const double det = CGAL::determinant(qx, qy, qz, rx, ry, rz, dx, dy, dz);
+      const double bound = kDeterminantErrorBound * max_x * max_y * max_z;
+      if (det > bound) return false;
+      if (det < -bound) return true;  // a signed distance below b's
+    }
+    return Exact().less_signed_distance_to_plane_3_object()(h, a, b);
+  }
+};
+
+struct Traits : Exact {
+  using Less_signed_distance_to_plane_3 = LessSignedDistanceToPlane;
+  Less_signed_distance_to_plane_3 less_signed_distance_to_plane_3_object() const { return {}; }
+};
+
+}  // namespace fruitmesh::hull_traits
+
+// CGAL chooses its statically filtered outside test by the exact traits' type alone; the
+// derived traits get the same one (without this, the generic test against a rounded plane).
+template <>
+class CGAL::Convex_hull_3::internal::Is_on_positive_side_of_plane_3<fruitmesh::hull_traits::Traits,
+                                                                    boost::false_type>
+    : public CGAL::Convex_hull_3::internal::Is_on_positive_side_of_plane_3<
+          fruitmesh::hull_traits::Exact, boost::true_type> {
+ public:
+  using Is_on_positive_side_of_plane_3<fruitmesh::hull_traits::Exact,
+                                       boost::true_type>::Is_on_positive_side_of_plane_3;
+};
+
+namespace fruitmesh {
+namespace {
+
+using detail::Point;
+using HullTraits = hull_traits::Traits;
 
 /// CGAL's quickhull written straight into an indexed triangle set (vertices are input points).
 /// CGAL 5.5.1's public overload for that output picks the kernel itself as traits, whose
 /// rounded facet planes put points of a sphere cap centimetres outside (test
-/// SphereCapContainsEveryPoint); the same output with the exact traits is the wrapper that
+/// SphereCapContainsEveryPoint); the same output with exact traits is the wrapper that
 /// overload uses, given HullTraits. It skips the Surface_mesh and its copy from quickhull's
 /// triangulation through a hash map, a sixth of the hull's time on a 1,200-point fruit.
 Mesh quickhull(const std::vector<Point>& input) {
