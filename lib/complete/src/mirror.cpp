@@ -57,6 +57,8 @@ double contact_z(const std::vector<Vec3>& points, const Vec3& point, const Vec3&
   for (const Vec3& p : points) z.push_back(p.z() - 2.0 * (p - point).dot(normal) * normal.z());
   const auto rank =
       static_cast<std::ptrdiff_t>(std::floor(quantile * static_cast<double>(z.size() - 1)));
+  if (rank + 1 == static_cast<std::ptrdiff_t>(z.size()))
+    return *std::max_element(z.begin(), z.end());
   std::nth_element(z.begin(), z.begin() + rank, z.end());
   return z[static_cast<std::size_t>(rank)];
 }

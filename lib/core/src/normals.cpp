@@ -84,18 +84,22 @@ void check_lists(const std::vector<Vec3>& points, const NeighborLists& lists, st
 
 }  // namespace
 
-SmallestEigenpair smallest_eigenpair(const Mat3& a_in) {
+SmallestEigenpair smallest_eigenpair(const Mat3& a) {
   SmallestEigenpair result;
-  // Scaled to unit largest entry, so that the cubic's coefficients neither under- nor overflow.
-  const Mat3 u = a_in.selfadjointView<Eigen::Upper>();
-  const double scale = u.cwiseAbs().maxCoeff();
+  // The upper triangle, scaled to unit largest entry so that the cubic's coefficients neither
+  // under- nor overflow.
+  const double scale = std::max({std::abs(a(0, 0)), std::abs(a(0, 1)), std::abs(a(0, 2)),
+                                 std::abs(a(1, 1)), std::abs(a(1, 2)), std::abs(a(2, 2))});
   if (!(scale > 0) || !std::isfinite(scale)) return result;
-  const Mat3 a = u / scale;
-  // det(a - x I) = -x^3 + c2 x^2 - c1 x + c0.
-  const double c2 = a.trace();
-  const double c1 = a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1) + a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2) +
-                    a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
-  const double c0 = a.determinant();
+  const double inverse = 1.0 / scale;
+  const double b00 = a(0, 0) * inverse, b01 = a(0, 1) * inverse, b02 = a(0, 2) * inverse;
+  const double b11 = a(1, 1) * inverse, b12 = a(1, 2) * inverse, b22 = a(2, 2) * inverse;
+  // det(b - x I) = -x^3 + c2 x^2 - c1 x + c0, with c1 the sum of the principal 2x2 minors.
+  const double minor0 = b11 * b22 - b12 * b12, minor1 = b00 * b22 - b02 * b02,
+               minor2 = b00 * b11 - b01 * b01;
+  const double c2 = b00 + b11 + b22;
+  const double c1 = minor0 + minor1 + minor2;
+  const double c0 = b00 * minor0 - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
   // Newton from 0: the polynomial is positive and decreasing left of its smallest root and
   // convex there (its second derivative vanishes at c2 / 3, the mean eigenvalue), so the
   // iterates rise monotonically to the root. A step that stops rising is the root's rounding.
@@ -116,11 +120,9 @@ SmallestEigenpair smallest_eigenpair(const Mat3& a_in) {
   result.smallest = x * scale;
   result.middle = middle * scale;
   result.largest = largest * scale;
-  // The kernel of a - x I: the largest cross product of two of its rows.
-  Mat3 m = a;
-  m.diagonal().array() -= x;
-  const Vec3 c01 = m.row(0).cross(m.row(1)), c02 = m.row(0).cross(m.row(2)),
-             c12 = m.row(1).cross(m.row(2));
+  // The kernel of b - x I: the largest cross product of two of its rows.
+  const Vec3 r0(b00 - x, b01, b02), r1(b01, b11 - x, b12), r2(b02, b12, b22 - x);
+  const Vec3 c01 = r0.cross(r1), c02 = r0.cross(r2), c12 = r1.cross(r2);
   const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
   const Vec3& best = n01 >= n02 ? (n01 >= n12 ? c01 : c12) : (n02 >= n12 ? c02 : c12);
   const double norm = std::sqrt(std::max({n01, n02, n12}));

@@ -102,8 +102,15 @@ std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell
       best_score[s] = score;
     }
   }
-  std::sort(best.begin(), best.end());
-  return best;
+  // Increasing order without a sort: mark the chosen, then read them out in index order.
+  std::vector<bool> chosen(points.size(), false);
+  for (const std::size_t i : best) chosen[i] = true;
+  std::vector<std::size_t> kept;
+  kept.reserve(best.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (chosen[i]) kept.push_back(i);
+  }
+  return kept;
 }
 
 }  // namespace fruitmesh
