@@ -248,27 +248,34 @@ NeighborLists knn_lists(const KdTree& tree, std::size_t k) {
 NeighborLists restrict_lists(const NeighborLists& lists, const std::vector<std::size_t>& subset) {
   constexpr std::size_t kAbsent = static_cast<std::size_t>(-1);
   std::vector<std::size_t> position(lists.size(), kAbsent);
+  std::size_t capacity = 0;  // the subset's rows hold at most this many entries
   for (std::size_t s = 0; s < subset.size(); ++s) {
     if (subset[s] >= lists.size() || position[subset[s]] != kAbsent) {
       throw Error("restrict_lists: subset index " + std::to_string(subset[s]) +
                   " is out of range or repeated");
     }
     position[subset[s]] = s;
+    capacity += lists.row_end(subset[s]) - lists.row_begin(subset[s]);
   }
   NeighborLists out;
   out.k = lists.k;
-  out.offsets.reserve(subset.size() + 1);
-  out.indices.reserve(subset.size() * lists.k);
-  out.squared_distances_m2.reserve(subset.size() * lists.k);
-  for (std::size_t i : subset) {
+  out.offsets.resize(subset.size() + 1);
+  out.indices.resize(capacity);
+  out.squared_distances_m2.resize(capacity);
+  // Written through indices into storage sized once, then cut to what was kept.
+  std::size_t at = 0;
+  for (std::size_t s = 0; s < subset.size(); ++s) {
+    const std::size_t i = subset[s];
     for (std::size_t j = lists.row_begin(i); j < lists.row_end(i); ++j) {
       const std::size_t renumbered = position[lists.indices[j]];
-      if (renumbered == kAbsent) continue;
-      out.indices.push_back(renumbered);
-      out.squared_distances_m2.push_back(lists.squared_distances_m2[j]);
+      out.indices[at] = renumbered;
+      out.squared_distances_m2[at] = lists.squared_distances_m2[j];
+      at += renumbered != kAbsent;
     }
-    out.offsets.push_back(out.indices.size());
+    out.offsets[s + 1] = at;
   }
+  out.indices.resize(at);
+  out.squared_distances_m2.resize(at);
   return out;
 }
 
