@@ -82,6 +82,28 @@ TEST(SegmentFruit, PicksTheClusterNearestTheOpticalAxis) {
   }
 }
 
+// The fruit's planes come partly from the veil filter's fits over the statistical filter's
+// survivors; each must be, to the bit, the plane fitted over the fruit's own neighbour rows.
+TEST(SegmentFruit, FruitPlanesAreTheFitsOverTheFruitsOwnNeighbours) {
+  test::Scene scene;
+  scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, 0.005, 0.0));
+  scene.ellipsoids.push_back(test::sphere_on_table(0.012, 0.35, -0.03, 0.01));
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 12});
+  const SegmentParams params;
+  const SegmentResult r = segment_fruit(img.cloud, params);
+  ASSERT_EQ(r.fruit_planes.size(), r.fruit.size());
+  const std::vector<LocalPlane> fresh =
+      fit_local_planes(r.fruit.points, r.fruit_neighbors, params.veil.k);
+  for (std::size_t f = 0; f < fresh.size(); ++f) {
+    EXPECT_EQ(r.fruit_planes[f].mean, fresh[f].mean) << f;
+    EXPECT_EQ(r.fruit_planes[f].normal, fresh[f].normal) << f;
+    EXPECT_EQ(r.fruit_planes[f].planar, fresh[f].planar) << f;
+  }
+  SegmentParams no_veil;
+  no_veil.veil.max_incidence_deg = 90;
+  EXPECT_TRUE(segment_fruit(img.cloud, no_veil).fruit_planes.empty());
+}
+
 TEST(SegmentFruit, CarriesColoursOver) {
   test::Scene scene;
   scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35));

@@ -10,15 +10,6 @@ namespace fruitmesh {
 
 namespace {
 
-/// The least-squares plane of a point's k nearest neighbours (paper 001, eqs. 1-2): their mean
-/// and the covariance's smallest eigenvector. `planar` is false for a degenerate neighbourhood
-/// (a line, one point), which has no plane.
-struct LocalPlane {
-  Vec3 mean = Vec3::Zero();
-  Vec3 normal = Vec3::Zero();
-  bool planar = false;
-};
-
 // Newton steps on the characteristic polynomial at most: from 0 the error falls as the square
 // once the step is below the gap to the middle eigenvalue, so a well-separated plane converges
 // in 3-4 steps; a repeated smallest eigenvalue converges only linearly, and its normal is
@@ -32,9 +23,26 @@ constexpr double kNewtonRelStep = 1e-16;
 // a plane: below it the points lie on a line (or coincide) to rounding.
 constexpr double kPlanarEigenvalueRatio = 1e-12;
 
-// Point i and the first k - 1 neighbours of its row (eqs. 1-2). Offsets from point i, summed
-// in one pass: they are a few millimetres where the coordinates are tenths of a metre, so the
-// moments lose nothing to cancellation.
+void check_inputs(const KdTree& tree, std::size_t k, const char* what) {
+  if (tree.size() < 3 || k < 3) {
+    throw Error(std::string(what) + " needs at least 3 points and k >= 3, got " +
+                std::to_string(tree.size()) + " points, k = " + std::to_string(k));
+  }
+}
+
+void check_lists(const std::vector<Vec3>& points, const NeighborLists& lists, std::size_t k,
+                 const char* what) {
+  if (lists.size() != points.size() || k < 3) {
+    throw Error(std::string(what) + " needs one neighbour row per point and k >= 3, got " +
+                std::to_string(lists.size()) + " rows for " + std::to_string(points.size()) +
+                " points, k = " + std::to_string(k));
+  }
+}
+
+}  // namespace
+
+// Offsets from point i, summed in one pass: they are a few millimetres where the coordinates are
+// tenths of a metre, so the moments lose nothing to cancellation.
 LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
                            std::size_t i, std::size_t k) {
   const std::size_t begin = lists.row_begin(i);
@@ -66,23 +74,28 @@ LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists&
   return plane;
 }
 
-void check_inputs(const KdTree& tree, std::size_t k, const char* what) {
-  if (tree.size() < 3 || k < 3) {
-    throw Error(std::string(what) + " needs at least 3 points and k >= 3, got " +
-                std::to_string(tree.size()) + " points, k = " + std::to_string(k));
-  }
+std::vector<LocalPlane> fit_local_planes(const std::vector<Vec3>& points,
+                                         const NeighborLists& lists, std::size_t k) {
+  check_lists(points, lists, k, "plane fitting");
+  std::vector<LocalPlane> planes(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) planes[i] = fit_local_plane(points, lists, i, k);
+  return planes;
 }
 
-void check_lists(const std::vector<Vec3>& points, const NeighborLists& lists, std::size_t k,
-                 const char* what) {
-  if (lists.size() != points.size() || k < 3) {
-    throw Error(std::string(what) + " needs one neighbour row per point and k >= 3, got " +
-                std::to_string(lists.size()) + " rows for " + std::to_string(points.size()) +
-                " points, k = " + std::to_string(k));
+std::vector<Vec3> project_onto_planes(const std::vector<Vec3>& points,
+                                      const std::vector<LocalPlane>& planes) {
+  if (planes.size() != points.size()) {
+    throw Error("projection onto local planes needs one plane per point, got " +
+                std::to_string(planes.size()) + " for " + std::to_string(points.size()));
   }
+  std::vector<Vec3> projected(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const LocalPlane& plane = planes[i];
+    const Vec3& p = points[i];
+    projected[i] = plane.planar ? Vec3(p - (p - plane.mean).dot(plane.normal) * plane.normal) : p;
+  }
+  return projected;
 }
-
-}  // namespace
 
 SmallestEigenpair smallest_eigenpair(const Mat3& a) {
   SmallestEigenpair result;
@@ -147,13 +160,7 @@ std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const Neighb
 std::vector<Vec3> smooth_to_local_planes(const std::vector<Vec3>& points,
                                          const NeighborLists& lists, std::size_t k) {
   check_lists(points, lists, k, "smoothing");
-  std::vector<Vec3> smoothed(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const LocalPlane plane = fit_local_plane(points, lists, i, k);
-    const Vec3& p = points[i];
-    smoothed[i] = plane.planar ? Vec3(p - (p - plane.mean).dot(plane.normal) * plane.normal) : p;
-  }
-  return smoothed;
+  return project_onto_planes(points, fit_local_planes(points, lists, k));
 }
 
 std::vector<Vec3> estimate_normals(const KdTree& tree, const NormalParams& params) {

@@ -45,6 +45,31 @@ double axis_distance_m(const PointCloud& cloud, const std::vector<std::size_t>& 
   return std::hypot(centroid.x(), centroid.y());
 }
 
+// The plane of each fruit point over itself and its first k - 1 fruit neighbours. A fruit
+// row is its row among the statistical filter's survivors with the removed points left out,
+// in the same order; where none of the first k - 1 of that row was removed, the two rows begin
+// alike and the veil filter's plane (fitted on the survivors' rows) is this one to the bit.
+std::vector<LocalPlane> fruit_planes(const std::vector<Vec3>& fruit,
+                                     const NeighborLists& fruit_neighbors,
+                                     const NeighborLists& sor_neighbors,
+                                     const std::vector<std::size_t>& fruit_in_sor,
+                                     const std::vector<LocalPlane>& sor_planes, std::size_t k) {
+  std::vector<bool> in_fruit(sor_neighbors.size(), false);
+  for (std::size_t s : fruit_in_sor) in_fruit[s] = true;
+  std::vector<LocalPlane> planes(fruit.size());
+  for (std::size_t f = 0; f < fruit.size(); ++f) {
+    const std::size_t s = fruit_in_sor[f];
+    const std::size_t begin = sor_neighbors.row_begin(s);
+    const std::size_t end = std::min(sor_neighbors.row_end(s), begin + (k - 1));
+    bool unchanged = true;
+    for (std::size_t j = begin; j < end && unchanged; ++j) {
+      unchanged = in_fruit[sor_neighbors.indices[j]];
+    }
+    planes[f] = unchanged ? sor_planes[s] : fit_local_plane(fruit, fruit_neighbors, f, k);
+  }
+  return planes;
+}
+
 }  // namespace
 
 SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params) {
@@ -101,8 +126,9 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
   result.points.outliers_removed = filtered.removed;
   const std::vector<std::size_t> sor_kept = compose(above, filtered.kept);
   // Veil points (flying pixels) come in sheets, which the statistical filter keeps.
-  const VeilResult veil = remove_veil_points(
-      select_points(cloud, sor_kept), restrict_lists(above_neighbors, filtered.kept), params.veil);
+  const NeighborLists sor_neighbors = restrict_lists(above_neighbors, filtered.kept);
+  const VeilResult veil =
+      remove_veil_points(select_points(cloud, sor_kept), sor_neighbors, params.veil);
   result.points.veil_removed = veil.removed;
   const std::vector<std::size_t> kept = compose(sor_kept, veil.kept);
   const PointCloud kept_cloud = select_points(cloud, kept);
@@ -128,12 +154,16 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
     throw too_few(clusters.clusters.front().size(), "in the largest cluster");
   }
   result.fruit_indices = compose(kept, clusters.clusters[best]);
-  result.fruit_neighbors = restrict_lists(
-      above_neighbors, compose(compose(filtered.kept, veil.kept), clusters.clusters[best]));
+  const std::vector<std::size_t> fruit_in_sor = compose(veil.kept, clusters.clusters[best]);
+  result.fruit_neighbors = restrict_lists(above_neighbors, compose(filtered.kept, fruit_in_sor));
   result.points.fruit = result.fruit_indices.size();
   result.other_clusters = clusters.clusters.size() - 1;
   result.fruit_axis_distance_m = best_distance;
   result.fruit = select_points(cloud, result.fruit_indices);
+  if (!veil.planes.empty()) {
+    result.fruit_planes = fruit_planes(result.fruit.points, result.fruit_neighbors, sor_neighbors,
+                                       fruit_in_sor, veil.planes, params.veil.k);
+  }
   return result;
 }
 

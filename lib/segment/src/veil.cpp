@@ -25,11 +25,14 @@ VeilResult remove_veil_points(const PointCloud& cloud, const NeighborLists& list
     for (std::size_t i = 0; i < cloud.size(); ++i) result.kept.push_back(i);
     return result;
   }
-  const std::vector<Vec3> normals = estimate_normals(cloud.points, lists, {.k = params.k});
+  result.planes = fit_local_planes(cloud.points, lists, params.k);
   const double min_cosine = std::cos(params.max_incidence_deg * std::numbers::pi / 180.0);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    // The normal faces the camera, so n . (-p) / |p| is the cosine of the incidence angle.
-    const double cosine = -normals[i].dot(cloud.points[i]) / cloud.points[i].norm();
+    // |n . p| / |p|: the cosine of the incidence angle, whichever way the normal points. A
+    // neighbourhood without a plane counts as seen head-on, as core's normals face the viewer.
+    const LocalPlane& plane = result.planes[i];
+    const double cosine =
+        plane.planar ? std::abs(plane.normal.dot(cloud.points[i])) / cloud.points[i].norm() : 1.0;
     if (cosine >= min_cosine) {
       result.kept.push_back(i);
     } else {

@@ -115,8 +115,12 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
       timed(timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment); });
   PointCloud fruit = segment.fruit;  // smoothing moves the points, keeping colours and normals
   if (params.smoothing_k > 0) {
-    // The segmentation's neighbour search serves when it went deep enough.
+    // The segmentation's planes serve when they span the smoothing's neighbourhoods, else its
+    // neighbour search when it went deep enough.
     fruit.points = timed(timings, "smooth", [&] {
+      if (!segment.fruit_planes.empty() && params.segment.veil.k == params.smoothing_k) {
+        return project_onto_planes(segment.fruit.points, segment.fruit_planes);
+      }
       return params.smoothing_k - 1 <= segment.fruit_neighbors.k
                  ? smooth_to_local_planes(segment.fruit.points, segment.fruit_neighbors,
                                           params.smoothing_k)

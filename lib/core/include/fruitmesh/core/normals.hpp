@@ -40,6 +40,30 @@ std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const Neighb
 std::vector<Vec3> smooth_to_local_planes(const std::vector<Vec3>& points,
                                          const NeighborLists& lists, std::size_t k);
 
+/// The least-squares plane of a point and its nearest neighbours (paper 001, eqs. 1-2): their
+/// mean and the covariance's smallest eigenvector. `planar` is false for a degenerate
+/// neighbourhood (a line, one point), which has no plane.
+struct LocalPlane {
+  Vec3 mean = Vec3::Zero();
+  Vec3 normal = Vec3::Zero();  ///< unit, of either sign
+  bool planar = false;
+};
+
+/// The plane of point i and the first k - 1 entries of its row (fewer when the row is shorter).
+LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
+                           std::size_t i, std::size_t k);
+
+/// fit_local_plane for every point. Throws Error when `lists` has not one row per point or
+/// k < 3.
+std::vector<LocalPlane> fit_local_planes(const std::vector<Vec3>& points,
+                                         const NeighborLists& lists, std::size_t k);
+
+/// Each point moved onto its plane, or kept where the plane is degenerate: the last step of
+/// smooth_to_local_planes, for planes fitted elsewhere. Throws Error unless there is one plane
+/// per point.
+std::vector<Vec3> project_onto_planes(const std::vector<Vec3>& points,
+                                      const std::vector<LocalPlane>& planes);
+
 /// The eigenvalues of a symmetric positive semi-definite 3x3 matrix (a covariance) and a unit
 /// eigenvector of the smallest, the normal of a local plane fit (paper 001, eq. 2).
 struct SmallestEigenpair {

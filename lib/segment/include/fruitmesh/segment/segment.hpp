@@ -53,6 +53,11 @@ struct SegmentResult {
   std::vector<std::size_t> fruit_indices;  ///< their indices in the input cloud, increasing
   NeighborLists fruit_neighbors;           ///< per fruit point, the fruit points among its
                                            ///< nearest above the plane (indices into `fruit`)
+  std::vector<LocalPlane> fruit_planes;    ///< per fruit point, the plane of itself and its
+                                           ///< first veil.k - 1 fruit_neighbors: the veil
+                                           ///< filter's own fit where none of those points was
+                                           ///< removed after it, a new fit elsewhere; empty when
+                                           ///< the veil filter did not run
   PlaneResult plane;                       ///< the placement plane (normal toward the camera)
   SegmentCounts points;                    ///< counts at each step
   double margin_m = 0.0;                   ///< height above the plane used to cut

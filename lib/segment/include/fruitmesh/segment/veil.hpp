@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fruitmesh/core/kdtree.hpp"
+#include "fruitmesh/core/normals.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 
 namespace fruitmesh {
@@ -20,12 +21,18 @@ struct VeilParams {
                                     ///< from the viewing ray: depth cameras lose the surface
                                     ///< from about 70-85 degrees, and veil sheets sit at ~90;
                                     ///< 90 turns the filter off
-  std::size_t k = 12;               ///< neighbours for the normal (core/normals.hpp)
+  std::size_t k = 20;               ///< neighbours for the normal, the point included
+                                    ///< (core/normals.hpp): the smoothing's 20, so that one
+                                    ///< plane fit per point serves both (segment.hpp's
+                                    ///< fruit_planes). 12 (two pixel rings) gave the same
+                                    ///< accuracy on the 420-view set (docs/results.md)
 };
 
 struct VeilResult {
   std::vector<std::size_t> kept;  ///< indices of the points kept, increasing
   std::size_t removed = 0;
+  std::vector<LocalPlane> planes;  ///< the plane fitted at each input point, whose normal
+                                   ///< decided; empty when the filter did not run
 };
 
 /// Removes veil points from a camera-frame cloud (camera at the origin). Clouds of fewer than
