@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "fruitmesh/core/error.hpp"
@@ -36,10 +37,10 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
   }
   size_ = static_cast<std::size_t>(info.st_size);
   if (size_ > 0 && size_ <= kMaxReadBytes) {
-    owned_.resize(size_);
+    owned_ = std::make_unique_for_overwrite<char[]>(size_);  // read() fills it: no zeroing
     std::size_t done = 0;
     while (done < size_) {
-      const ssize_t n = ::read(fd, owned_.data() + done, size_ - done);
+      const ssize_t n = ::read(fd, owned_.get() + done, size_ - done);
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) {
         const int error = errno;
@@ -50,8 +51,7 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
       done += static_cast<std::size_t>(n);
     }
     size_ = done;
-    owned_.resize(size_);
-    data_ = owned_.data();
+    data_ = owned_.get();
   } else if (size_ > 0) {
     void* mapped = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
     if (mapped == MAP_FAILED) {
@@ -65,7 +65,7 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
 }
 
 MappedFile::~MappedFile() {
-  if (data_ && owned_.empty()) ::munmap(const_cast<char*>(data_), size_);
+  if (data_ && !owned_) ::munmap(const_cast<char*>(data_), size_);
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {

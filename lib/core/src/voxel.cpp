@@ -88,15 +88,18 @@ std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell
   }
   if (!points.empty()) mean /= static_cast<double>(points.size());
 
+  // Each cell's mean, once per cell (the same quotient as per point).
+  if (pick == VoxelPick::kCentral) {
+    for (std::size_t s = 0; s < sum.size(); ++s) sum[s] /= static_cast<double>(count[s]);
+  }
   // Pass 2: per cell, the best point by the chosen rule (first wins ties: deterministic).
   constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   std::vector<std::size_t> best(sum.size(), kNone);
   std::vector<double> best_score(sum.size(), 0.0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::size_t s = slot[i];
-    const double score = pick == VoxelPick::kCentral
-                             ? -(points[i] - sum[s] / static_cast<double>(count[s])).squaredNorm()
-                             : (points[i] - mean).squaredNorm();
+    const double score = pick == VoxelPick::kCentral ? -(points[i] - sum[s]).squaredNorm()
+                                                     : (points[i] - mean).squaredNorm();
     if (best[s] == kNone || score > best_score[s]) {
       best[s] = i;
       best_score[s] = score;

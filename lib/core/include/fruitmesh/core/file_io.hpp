@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -26,7 +27,7 @@ class MappedFile {
 
  private:
   std::filesystem::path path_;
-  std::string owned_;  // the bytes of a file read into memory; empty when mapped
+  std::unique_ptr<char[]> owned_;  // the bytes of a file read into memory; null when mapped
   const char* data_ = nullptr;
   std::size_t size_ = 0;
 };

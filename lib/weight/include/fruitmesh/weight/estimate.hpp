@@ -62,11 +62,12 @@ struct EstimateParams {
                                  ///< before the frame and hull (core/normals.hpp); 0 = off
   FrameParams frame;
   MirrorParams mirror;
-  /// 1.5 mm cells: the hull's time falls by a third at 0.35 m for ~0.2% of volume. Without
-  /// the interior cull: after thinning, the completed shell has few points inside its hull
-  /// (the cull removed 0-14% of them on four views) and the cull cost more than it saved
-  /// (quickhull 2-12% faster without it).
-  HullParams hull{.cull_interior = false, .thin_cell_m = 1.5e-3};
+  /// 2 mm cells. Against 1.5 mm on the 420-view set: the hull 19-34% faster (0.78 against
+  /// 1.01 ms at 0.35 m), volumes 0.23% lower on average (sd 0.09%, at most 0.76%), PCW
+  /// unchanged at 0.10 (docs/results.md). Without the interior cull: after thinning, the
+  /// completed shell has few points inside its hull (the cull removed 0-14% of them on four
+  /// views) and the cull cost more than it saved (quickhull 2-12% faster without it).
+  HullParams hull{.cull_interior = false, .thin_cell_m = 2.0e-3};
   SurfaceParams surface;  ///< the other strategies' rules (all relative to the point spacing)
 };
 
