@@ -72,11 +72,12 @@ TEST(Estimate, EllipsoidLyingOnItsSideCompletesToItsVolume) {
 }
 
 TEST(Estimate, ThinningCostsTheVolumeLittle) {
-  // The pipeline's speed settings (0.7 mm cells before segmentation, 1.5 mm before the hull)
+  // The pipeline's speed settings (0.7 mm cells before segmentation, 2 mm before the hull)
   // against every sample, on the same exact scans: the hull of thinned points is inscribed in
   // the full one, so thinning can only lose volume, by about a facet sagitta s^2 / (8 R)
-  // over R: measured 0.21-0.24% at 0.25-0.45 m. 0.6% bounds it with room for other shapes.
-  constexpr double kThinningRelLoss = 0.006;
+  // over R (0.3% for s = 2 mm, R = 13 mm): measured 0.44-0.57% at 0.25-0.45 m (0.21-0.24%
+  // with 1.5 mm cells). 1% bounds it with room for other shapes.
+  constexpr double kThinningRelLoss = 0.01;
   for (double table_z : {0.25, 0.35, 0.45}) {
     test::AnalyticScene scene;
     scene.table_z_m = table_z;
