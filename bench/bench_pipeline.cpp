@@ -18,6 +18,7 @@
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/normals.hpp"
+#include "fruitmesh/core/process.hpp"
 #include "fruitmesh/weight/estimate.hpp"
 #include "weight/analytic_scan.hpp"
 
@@ -214,6 +215,7 @@ BENCHMARK(BM_LoadAndEstimate)->Unit(benchmark::kMillisecond);
 }  // namespace fruitmesh
 
 int main(int argc, char** argv) {
+  fruitmesh::keep_freed_memory();  // as the command line does
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   const char* env = std::getenv("FRUITMESH_BENCH_CLOUD");

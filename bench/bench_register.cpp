@@ -16,6 +16,7 @@
 
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/core/process.hpp"
 #include "fruitmesh/register/pile.hpp"
 #include "fruitmesh/rig/dataset.hpp"
 #include "fruitmesh/rig/model.hpp"
@@ -92,6 +93,7 @@ BENCHMARK(BM_WholeRegister)->Unit(benchmark::kMillisecond);
 }  // namespace fruitmesh
 
 int main(int argc, char** argv) {
+  fruitmesh::keep_freed_memory();  // as the command line does
   benchmark::Initialize(&argc, argv);
   const char* given = std::getenv("FRUITMESH_BENCH_SCENE");
   const std::filesystem::path folder = std::filesystem::temp_directory_path() /

@@ -16,6 +16,7 @@ fruitmesh_add_module(core
     src/point_cloud.cpp
     src/png.cpp
     src/primitives.cpp
+    src/process.cpp
     src/stl.cpp
     src/voxel.cpp
     src/xyz.cpp
