@@ -29,6 +29,7 @@ struct AuditOptions {
   std::string repair_out;
   std::string tets_out;
   std::string tetgen_switches = TetgenParams{}.quality_switches;
+  double tetgen_time_limit_s = TetgenParams{}.time_limit_s;
   int ray_resolution = RayVolumeParams{}.resolution;
   std::size_t max_hole_edges = RepairParams{}.max_hole_edges;
   bool json = false;
@@ -121,6 +122,7 @@ void run_audit(const AuditOptions& options) {
 
   AuditParams params;
   params.tetgen.quality_switches = options.tetgen_switches;
+  params.tetgen.time_limit_s = options.tetgen_time_limit_s;
   params.tetgen.keep_tets = !options.tets_out.empty();
   params.rays.resolution = options.ray_resolution;
   Stopwatch audit_clock;
@@ -219,6 +221,10 @@ void register_audit(CLI::App& root) {
                   "Write TetGen's tetrahedra here (.mesh MEDIT or .vtk legacy VTK)");
   cmd->add_option("--tetgen-switches", options->tetgen_switches,
                   "TetGen quality switches, e.g. q1.414a1e-8 (default: none)");
+  cmd->add_option("--tetgen-time-limit", options->tetgen_time_limit_s,
+                  "Seconds TetGen may run before it is stopped and its figure is null")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--ray-resolution", options->ray_resolution,
                   "Rays across the longer side of the mesh's xy extent")
       ->capture_default_str()

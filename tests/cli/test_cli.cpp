@@ -81,6 +81,20 @@ TEST(CliAudit, ReportsYcbVolumesAndThePearsCoincidentVertices) {
   }
 }
 
+TEST(CliAudit, ReportsTetgensAbortAsAMissingFigureNotACrash) {
+  // tests/data/volume/README.md: libtet 1.5.0 aborts on this closed convex hull.
+  const auto mesh = test::source_dir() / "tests" / "data" / "volume" / "tetgen_abort_hull.ply";
+  const auto r = run_command("audit --json " + quoted(mesh));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // the child's assertion message goes nowhere
+  const auto json = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(json["volume_cm3"]["tetgen"].is_null());
+  EXPECT_NE(json["volume_unavailable"]["tetgen"].get<std::string>().find("TetGen aborted"),
+            std::string::npos);
+  EXPECT_GT(json["volume_cm3"]["exact"].get<double>(), 0);
+  EXPECT_FALSE(json["self_intersecting"].get<bool>());
+}
+
 TEST(CliConvert, ConvertsBetweenFormatsAndWritesNothingOnFailure) {
   test::TempDir dir;
   const auto box = test::source_dir() / "meshes" / "box.ply";

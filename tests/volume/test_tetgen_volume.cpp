@@ -135,5 +135,40 @@ TEST(TetgenVolume, RefusalsAreErrorsNotExits) {
   }
 }
 
+// libtet 1.5.0 aborts (an assertion) on this closed, self-intersection-free convex hull: TetGen
+// runs in a child process, so the abort is a one-line Error and this process goes on.
+TEST(TetgenVolume, AnAbortInsideTetgenIsAnError) {
+  const Mesh hull =
+      read_mesh(test::source_dir() / "tests" / "data" / "volume" / "tetgen_abort_hull.ply").mesh;
+  try {
+    tetgen_volume(hull);
+    ADD_FAILURE() << "libtet 1.5.0 took this surface: the test mesh no longer exercises the abort";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("TetGen aborted"), std::string::npos) << e.what();
+  }
+  // And the next surface is tetrahedralised as usual.
+  EXPECT_GT(tetgen_volume(make_box(0.02, 0.02, 0.02)).tets, 0U);
+}
+
+// libtet 1.5.0 runs on and on on this height field: the child is killed at the time limit.
+TEST(TetgenVolume, ARunPastTheTimeLimitIsStoppedAndAnError) {
+  // Long enough for any small mesh, short for a test; the mesh needs over 10 minutes.
+  constexpr double kTestTimeLimitS = 1.0;
+  const Mesh field =
+      read_mesh(test::source_dir() / "tests" / "data" / "volume" / "tetgen_loop_heightfield.ply")
+          .mesh;
+  TetgenParams params;
+  params.time_limit_s = kTestTimeLimitS;
+  try {
+    tetgen_volume(field, params);
+    ADD_FAILURE() << "libtet 1.5.0 finished: the test mesh no longer exercises the time limit";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("did not finish within 1 s"), std::string::npos)
+        << e.what();
+  }
+  params.time_limit_s = 0;
+  EXPECT_THROW(tetgen_volume(make_box(1, 1, 1), params), Error);
+}
+
 }  // namespace
 }  // namespace fruitmesh

@@ -1,8 +1,18 @@
 #include "fruitmesh/volume/tetgen_volume.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/wait.h>
 #include <tetgen.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,6 +64,196 @@ class CompensatedSum {
   double sum_ = 0, compensation_ = 0;
 };
 
+// libtet 1.5.0 can end the process on surfaces it should accept: an assertion in its cavity
+// filling (tetgen.cxx:16432, fillcavity) fires on some closed, self-intersection-free convex
+// hulls of fruit scans, and when it gives up it frees its pools twice. So TetGen runs in a
+// child process that sends its result back through a pipe: a child that dies is a surface
+// TetGen could not take, reported as such, never a crashed fruitmesh. The child's stderr goes
+// to /dev/null, where the assertion's message belongs.
+
+// What the child sends, in this order: the header, then, when the tetrahedra are kept, the
+// nodes (3 doubles each) and the tetrahedra (4 uint32 each).
+struct ChildHeader {
+  std::int32_t status = 0;  // 0: done; a TetGen code (tetgen_failure); kNoTetrahedra
+  std::uint64_t nodes = 0, tets = 0, steiner_points = 0;
+  double volume_m3 = 0;
+  std::uint64_t kept_nodes = 0, kept_tets = 0;
+};
+constexpr std::int32_t kNoTetrahedra = -1;
+
+bool write_all(int fd, const void* data, std::size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd, p, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// TetGen on the prepared surface, in the child: the result goes to `fd`.
+void tetrahedralize_into(int fd, const std::vector<Vec3>& used, const std::vector<Triangle>& faces,
+                         const std::vector<int>& index, const TetgenParams& params) {
+  ChildHeader header;
+  tetgenio in;
+  in.firstnumber = 0;
+  in.numberofpoints = static_cast<int>(used.size());
+  in.pointlist = new REAL[3 * used.size()];
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + k] = used[i][k];
+  }
+  in.numberoffacets = static_cast<int>(faces.size());
+  in.facetlist = new tetgenio::facet[faces.size()];
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    tetgenio::facet& facet = in.facetlist[i];
+    tetgenio::init(&facet);
+    facet.numberofpolygons = 1;
+    facet.polygonlist = new tetgenio::polygon[1];
+    tetgenio::init(facet.polygonlist);
+    facet.polygonlist[0].numberofvertices = 3;
+    facet.polygonlist[0].vertexlist = new int[3];
+    for (int k = 0; k < 3; ++k) facet.polygonlist[0].vertexlist[k] = index[faces[i][k]];
+  }
+  std::string switches = kFixedSwitches + params.quality_switches;
+  tetgenbehavior behavior;
+  behavior.parse_commandline(switches.data());  // checked by the parent
+  tetgenio out;
+  try {
+    tetrahedralize(&behavior, &in, &out);
+  } catch (const int code) {
+    header.status = code;
+    write_all(fd, &header, sizeof header);
+    return;
+  }
+  if (out.numberoftetrahedra <= 0 || out.numberofcorners < 4) {
+    header.status = kNoTetrahedra;
+    write_all(fd, &header, sizeof header);
+    return;
+  }
+  header.nodes = static_cast<std::uint64_t>(out.numberofpoints);
+  header.tets = static_cast<std::uint64_t>(out.numberoftetrahedra);
+  header.steiner_points = header.nodes > used.size() ? header.nodes - used.size() : 0;
+  auto node = [&out](int i) {
+    return Vec3(out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]);
+  };
+  CompensatedSum sum;
+  std::vector<Tetrahedron> tets;
+  if (params.keep_tets) tets.reserve(header.tets);
+  const int corners = out.numberofcorners;
+  for (int t = 0; t < out.numberoftetrahedra; ++t) {
+    const int* c = out.tetrahedronlist + static_cast<std::ptrdiff_t>(corners) * t;
+    const Vec3 o = node(c[0]);
+    const double det = (node(c[1]) - o).dot((node(c[2]) - o).cross(node(c[3]) - o));
+    sum.add(std::abs(det));
+    if (params.keep_tets) {
+      Tetrahedron tet{static_cast<std::uint32_t>(c[0]), static_cast<std::uint32_t>(c[1]),
+                      static_cast<std::uint32_t>(c[2]), static_cast<std::uint32_t>(c[3])};
+      if (det < 0) std::swap(tet[2], tet[3]);
+      tets.push_back(tet);
+    }
+  }
+  header.volume_m3 = sum.value() / 6.0;
+  if (params.keep_tets) {
+    header.kept_nodes = header.nodes;
+    header.kept_tets = header.tets;
+  }
+  if (!write_all(fd, &header, sizeof header)) return;
+  if (params.keep_tets) {
+    write_all(fd, out.pointlist, sizeof(REAL) * 3 * header.nodes) &&
+        write_all(fd, tets.data(), sizeof(Tetrahedron) * tets.size());
+  }
+}
+
+// Runs tetrahedralize_into in a child process and reads what it sends.
+TetgenResult run_isolated(const std::vector<Vec3>& used, const std::vector<Triangle>& faces,
+                          const std::vector<int>& index, const TetgenParams& params) {
+  int pipe_fds[2];
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
+    throw Error(std::string("cannot start TetGen: ") + std::strerror(errno));
+  }
+  const pid_t child = ::fork();
+  if (child < 0) {
+    const int error = errno;
+    ::close(pipe_fds[0]);
+    ::close(pipe_fds[1]);
+    throw Error(std::string("cannot start TetGen: ") + std::strerror(error));
+  }
+  if (child == 0) {
+    ::close(pipe_fds[0]);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) ::dup2(null, STDERR_FILENO);
+    tetrahedralize_into(pipe_fds[1], used, faces, index, params);
+    ::_exit(0);  // no destructors, no atexit handlers, no second flush of the parent's buffers
+  }
+  ::close(pipe_fds[1]);
+  // Read until the child closes its end, or kill it at the time limit.
+  std::string bytes;
+  char buffer[1 << 16];
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(params.time_limit_s);
+  bool timed_out = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd ready{pipe_fds[0], POLLIN, 0};
+    const int polled = ::poll(&ready, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (polled < 0 && errno == EINTR) continue;
+    if (polled <= 0) continue;  // not yet: look at the clock again
+    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    bytes.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(pipe_fds[0]);
+  if (timed_out) ::kill(child, SIGKILL);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    std::ostringstream limit;
+    limit << params.time_limit_s;
+    throw Error("TetGen did not finish within " + limit.str() +
+                " s (libtet 1.5.0 can loop on surfaces with many coplanar facets)");
+  }
+  ChildHeader header;
+  if (bytes.size() < sizeof header) {
+    if (WIFSIGNALED(status)) {
+      throw Error("TetGen aborted on this surface (signal " + std::to_string(WTERMSIG(status)) +
+                  ", an internal check of libtet 1.5.0)");
+    }
+    throw Error("TetGen ended without a result");
+  }
+  std::memcpy(&header, bytes.data(), sizeof header);
+  if (header.status == kNoTetrahedra) throw Error("TetGen produced no tetrahedra");
+  if (header.status != 0) throw Error(tetgen_failure(header.status));
+  const std::size_t expected = sizeof header + sizeof(double) * 3 * header.kept_nodes +
+                               sizeof(Tetrahedron) * header.kept_tets;
+  if (bytes.size() != expected) throw Error("TetGen's result came back incomplete");
+  TetgenResult result;
+  result.nodes = header.nodes;
+  result.tets = header.tets;
+  result.steiner_points = header.steiner_points;
+  result.volume_m3 = header.volume_m3;
+  const char* at = bytes.data() + sizeof header;
+  result.mesh.nodes.resize(header.kept_nodes);
+  for (Vec3& p : result.mesh.nodes) {
+    double xyz[3];
+    std::memcpy(xyz, at, sizeof xyz);
+    at += sizeof xyz;
+    p = Vec3(xyz[0], xyz[1], xyz[2]);
+  }
+  result.mesh.tets.resize(header.kept_tets);
+  if (header.kept_tets > 0)
+    std::memcpy(result.mesh.tets.data(), at, sizeof(Tetrahedron) * header.kept_tets);
+  return result;
+}
+
 }  // namespace
 
 TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params) {
@@ -61,6 +261,9 @@ TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params) {
   if (!topology.closed) {
     throw Error("TetGen needs a closed surface (" + std::to_string(topology.boundary_edges) +
                 " boundary edges)");
+  }
+  if (!(params.time_limit_s > 0) || !std::isfinite(params.time_limit_s)) {
+    throw Error("TetGen's time limit must be a positive number of seconds");
   }
   if (params.quality_switches.find_first_not_of(kAllowedSwitchChars) != std::string::npos) {
     throw Error("TetGen switches '" + params.quality_switches +
@@ -75,7 +278,7 @@ TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params) {
   if (faces.empty()) throw Error("TetGen input: no face is left after welding");
   // libtet 1.5.0 frees its memory pools twice when it gives up (terminatetetgen() frees them,
   // then ~tetgenmesh() does again during unwinding), so its refusal of a self-intersecting
-  // surface would be a crash, not an exception: that case is caught before TetGen runs.
+  // surface would end the child without a reason: that case is caught before TetGen runs.
   Mesh clean{welded.mesh.vertices, faces};
   if (self_intersects(clean)) {
     throw Error("TetGen needs a surface free of self-intersections (this one has some)");
@@ -93,71 +296,12 @@ TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params) {
     }
   }
 
-  tetgenio in;
-  in.firstnumber = 0;
-  in.numberofpoints = static_cast<int>(used.size());
-  in.pointlist = new REAL[3 * used.size()];
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    for (int k = 0; k < 3; ++k) in.pointlist[3 * i + k] = used[i][k];
-  }
-  in.numberoffacets = static_cast<int>(clean.faces.size());
-  in.facetlist = new tetgenio::facet[clean.faces.size()];
-  for (std::size_t i = 0; i < clean.faces.size(); ++i) {
-    tetgenio::facet& facet = in.facetlist[i];
-    tetgenio::init(&facet);
-    facet.numberofpolygons = 1;
-    facet.polygonlist = new tetgenio::polygon[1];
-    tetgenio::init(facet.polygonlist);
-    facet.polygonlist[0].numberofvertices = 3;
-    facet.polygonlist[0].vertexlist = new int[3];
-    for (int k = 0; k < 3; ++k) facet.polygonlist[0].vertexlist[k] = index[clean.faces[i][k]];
-  }
-
   std::string switches = kFixedSwitches + params.quality_switches;
   tetgenbehavior behavior;
   if (!behavior.parse_commandline(switches.data())) {
     throw Error("TetGen switches '" + params.quality_switches + "' are not valid");
   }
-  tetgenio out;
-  try {
-    tetrahedralize(&behavior, &in, &out);
-  } catch (const int code) {
-    // Reached only where TetGen gives up before its pools exist; later refusals hit the
-    // double free described above.
-    throw Error(tetgen_failure(code));
-  }
-  if (out.numberoftetrahedra <= 0 || out.numberofcorners < 4) {
-    throw Error("TetGen produced no tetrahedra");
-  }
-
-  TetgenResult result;
-  result.nodes = static_cast<std::size_t>(out.numberofpoints);
-  result.tets = static_cast<std::size_t>(out.numberoftetrahedra);
-  result.steiner_points = result.nodes > used.size() ? result.nodes - used.size() : 0;
-  auto node = [&out](int i) {
-    return Vec3(out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]);
-  };
-  CompensatedSum sum;
-  if (params.keep_tets) {
-    result.mesh.nodes.reserve(result.nodes);
-    for (int i = 0; i < out.numberofpoints; ++i) result.mesh.nodes.push_back(node(i));
-    result.mesh.tets.reserve(result.tets);
-  }
-  const int corners = out.numberofcorners;
-  for (int t = 0; t < out.numberoftetrahedra; ++t) {
-    const int* c = out.tetrahedronlist + static_cast<std::ptrdiff_t>(corners) * t;
-    const Vec3 o = node(c[0]);
-    const double det = (node(c[1]) - o).dot((node(c[2]) - o).cross(node(c[3]) - o));
-    sum.add(std::abs(det));
-    if (params.keep_tets) {
-      Tetrahedron tet{static_cast<std::uint32_t>(c[0]), static_cast<std::uint32_t>(c[1]),
-                      static_cast<std::uint32_t>(c[2]), static_cast<std::uint32_t>(c[3])};
-      if (det < 0) std::swap(tet[2], tet[3]);
-      result.mesh.tets.push_back(tet);
-    }
-  }
-  result.volume_m3 = sum.value() / 6.0;
-  return result;
+  return run_isolated(used, clean.faces, index, params);
 }
 
 std::string format_tets_medit(const TetMesh& tets) {

@@ -32,6 +32,10 @@ struct TetgenParams {
   /// '-'); switches that print, write files or change the output layout are refused.
   std::string quality_switches;
   bool keep_tets = false;  ///< return the tetrahedra; off: they cost 16 bytes each plus 24 per node
+  /// [s] TetGen is stopped past this and the call fails: libtet 1.5.0 can loop on surfaces
+  /// with many coplanar facets (one height-field mesh of 42 ran for over 10 minutes), where
+  /// the meshes it takes need 20-200 ms (YCB fruit, 16k triangles) to seconds for millions.
+  double time_limit_s = 60;
 };
 
 struct TetgenResult {
@@ -45,9 +49,12 @@ struct TetgenResult {
 /// Tetrahedralises a closed surface with TetGen (libtet, built with TETLIBRARY so that its
 /// failures are exceptions) and sums the tetrahedra. Vertices at one position are passed as
 /// one point, faces that then repeat a vertex (zero volume) are left out, and so are vertices
-/// no face uses. Error, in one line, for an open mesh, bad switches, a self-intersecting
-/// surface (checked with self_intersects() before TetGen runs: libtet 1.5.0 frees its memory
-/// twice when it gives up, so its own refusal would crash), or any other TetGen refusal.
+/// no face uses. TetGen runs in a child process (fork): libtet 1.5.0 ends the process on some
+/// surfaces it should take (an assertion in its cavity filling, seen on convex hulls of fruit
+/// scans), which is then this function's Error, not a crash. Error, in one line, for an open
+/// mesh, bad switches, a self-intersecting surface (checked with self_intersects() before
+/// TetGen runs: libtet 1.5.0 frees its memory twice when it gives up), a TetGen abort, a run
+/// past params.time_limit_s (the child is killed), or any other TetGen refusal.
 TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params = {});
 
 /// The tetrahedra as an ASCII MEDIT file (MeshVersionFormatted 2, 1-based indices, reference
