@@ -33,8 +33,8 @@ constexpr std::size_t kSampleReference = 512;
 // Cell side over the sampled median k-th neighbour distance. The 27 cells around a point
 // prove its neighbourhood complete to at least one side's width, so a wider cell sends fewer
 // points to the slower searches and hands each point more candidates. Measured on strawberry
-// views at 0.25-0.45 m (k = 20): 1.0 leaves 20-45% of points unproven, 1.4 leaves 4-11% and
-// is fastest; 1.8 is 5-20% slower again.
+// views at 0.25-0.45 m (k = 20): 1.0 leaves 18-45% of points unproven and is 4-20% slower;
+// 1.2 to 1.6 are within 5% of each other; 1.4 leaves 6-11% unproven.
 constexpr double kCellPerKthDistance = 1.4;
 
 // A point's own first filter keeps candidates within this factor (squared: 1.3, about 14% in
@@ -46,7 +46,7 @@ constexpr double kHintGrowth = 1.3;
 
 // Rings of cells searched: ring 1 is the 27-cell block, ring 2 the 125-cell block, each
 // gathered once for the points of a cell it is needed for. On strawberry views ring 1 proves
-// 89-96% of the points, ring 2 most of the rest (the thin edges of the scan).
+// 89-94% of the points, ring 2 most of the rest (the thin edges of the scan).
 constexpr int kMaxRing = 2;
 
 // The strays no ring proves are compared with every point when there are at most this many,
