@@ -224,7 +224,7 @@ void register_audit(CLI::App& root) {
   cmd->add_option("--tetgen-time-limit", options->tetgen_time_limit_s,
                   "Seconds TetGen may run before it is stopped and its figure is null")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-3, 1e6));
   cmd->add_option("--ray-resolution", options->ray_resolution,
                   "Rays across the longer side of the mesh's xy extent")
       ->capture_default_str()

@@ -22,7 +22,8 @@ namespace {
 // Files up to this size are read into memory instead of mapped. Mapping costs a system call
 // each way and a page fault per few pages touched, which on the virtual machines we measure
 // on took more time than reading a 100-500 KB view; a heap buffer the process reuses faults
-// only once. Larger files are mapped, so that no read allocates what the file merely claims.
+// only once (up to 32 MiB, core/process.hpp; beyond, each buffer is mapped afresh). Larger
+// files are mapped, so that no read allocates what the file merely claims.
 constexpr std::size_t kMaxReadBytes = std::size_t{64} << 20;
 
 }  // namespace
@@ -37,7 +38,12 @@ MappedFile::MappedFile(const std::filesystem::path& path) : path_(path) {
   }
   size_ = static_cast<std::size_t>(info.st_size);
   if (size_ > 0 && size_ <= kMaxReadBytes) {
-    owned_ = std::make_unique_for_overwrite<char[]>(size_);  // read() fills it: no zeroing
+    try {
+      owned_ = std::make_unique_for_overwrite<char[]>(size_);  // read() fills it: no zeroing
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
     std::size_t done = 0;
     while (done < size_) {
       const ssize_t n = ::read(fd, owned_.get() + done, size_ - done);

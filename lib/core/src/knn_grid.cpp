@@ -68,11 +68,11 @@ constexpr int kBuckets = 64;
 // point) is selected and sorted outright.
 constexpr std::size_t kMaxInsertionRun = 128;
 
-// A cell's walls are placed by rounding (p - lo) / side, so a point within a few ulps of a
-// wall may be binned either side. Proven radii are shrunk by this fraction of the coordinates'
-// magnitude, far above that rounding, so a point binned outside a block is never one that the
-// block's radius claims to hold.
-constexpr double kWallMarginRel = 1e-9;
+// A cell's walls are placed by rounding (p - lo) / side and lo + c side, so a point within a
+// few ulps of the coordinates' magnitude of a wall may be binned either side. Proven radii are
+// shrunk by this fraction of that magnitude, 1e4 times the rounding, so a point binned outside
+// a block is never one that the block's radius claims to hold.
+constexpr double kWallMarginRel = 1e-12;
 
 struct Candidate {
   double squared_distance_m2;
@@ -190,7 +190,8 @@ class Grid {
   }
 
   // The squared radius around p that the block within `ring` of cell c is proven to hold
-  // whole: the distance to its nearest wall, a wall at the grid's edge being no wall at all.
+  // whole: the distance to its nearest wall, a wall at the grid's edge being no wall at all;
+  // -1 when nothing is proven.
   double proven_squared_radius(const Vec3& p, const Cell& c, int ring) const {
     double radius = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {
@@ -201,8 +202,16 @@ class Grid {
         radius = std::min(radius, lo_[a] + static_cast<double>(c[a] + ring + 1) * side_ - p[a]);
       }
     }
+    if (radius == std::numeric_limits<double>::infinity()) return radius;  // no wall at all
     radius -= margin_;
-    return radius > 0 ? radius * radius : 0.0;
+    // A square that underflows or overflows would compare points outside the block as inside
+    // (their squared distances round the same way): nothing is proven then, and the point
+    // goes to the wider searches.
+    const double squared = radius * radius;
+    return radius > 0 && squared >= std::numeric_limits<double>::min() &&
+                   squared < std::numeric_limits<double>::infinity()
+               ? squared
+               : -1.0;
   }
 
  private:

@@ -42,9 +42,13 @@ void check_lists(const std::vector<Vec3>& points, const NeighborLists& lists, st
 }  // namespace
 
 // Offsets from point i, summed in one pass: they are a few millimetres where the coordinates are
-// tenths of a metre, so the moments lose nothing to cancellation.
+// tenths of a metre, so the scatter matrix, sum d d^T - count mean mean^T, loses only about
+// eps r^2 / sigma^2 of itself to cancellation (r the neighbourhood's size, sigma its spread).
 LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
                            std::size_t i, std::size_t k) {
+  if (k < 3 || lists.size() != points.size() || i >= points.size()) {
+    throw Error("plane fitting needs k >= 3, one neighbour row per point and a point in range");
+  }
   const std::size_t begin = lists.row_begin(i);
   const std::size_t end = std::min(lists.row_end(i), begin + (k - 1));
   const Vec3& p = points[i];

@@ -27,16 +27,22 @@ class SlotTable {
  public:
   explicit SlotTable(std::size_t expected) {
     std::size_t capacity = 16;
-    while (capacity < 2 * expected) capacity *= 2;
+    int bits = 4;
+    while (capacity < 2 * expected) {
+      capacity *= 2;
+      ++bits;
+    }
     keys_.resize(capacity);
     slots_.assign(capacity, kEmpty);
     mask_ = capacity - 1;
+    shift_ = 64 - bits;
   }
 
   // The slot of `key`, given the value `next` when the key is new; `inserted` says which.
   std::size_t find_or_insert(std::uint64_t key, std::size_t next, bool& inserted) {
-    // Fibonacci hashing spreads keys that differ only in their low (z) bits.
-    std::size_t at = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 32) & mask_;
+    // Fibonacci hashing: the top bits of key times 2^64 / phi depend on every bit of the key,
+    // so cells that differ along any axis (x in the low bits, z in the high) spread out.
+    std::size_t at = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift_);
     while (slots_[at] != kEmpty) {
       if (keys_[at] == key) {
         inserted = false;
@@ -55,6 +61,7 @@ class SlotTable {
   std::vector<std::uint64_t> keys_;
   std::vector<std::size_t> slots_;
   std::size_t mask_ = 0;
+  int shift_ = 60;
 };
 
 }  // namespace

@@ -12,7 +12,9 @@
 #include <cmath>
 #include <csignal>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -27,6 +29,9 @@ namespace fruitmesh {
 namespace {
 
 constexpr const char* kFixedSwitches = "pzQM";
+// The longest time limit accepted (11.6 days): the deadline is kept on the steady clock, whose
+// range a limit of 1e300 s would overflow.
+constexpr double kMaxTimeLimitS = 1e6;
 constexpr const char* kAllowedSwitchChars = "qaYOSTM0123456789./e-";
 
 /// TetGen's terminatetetgen() codes (tetgen.h 1.5, "Terminate TetGen with a given exit code").
@@ -166,27 +171,69 @@ void tetrahedralize_into(int fd, const std::vector<Vec3>& used, const std::vecto
   }
 }
 
+// A forked child that is killed and reaped unless it was reaped already: an exception between
+// fork and waitpid leaves no process behind.
+class ChildProcess {
+ public:
+  explicit ChildProcess(pid_t pid) : pid_(pid) {}
+  ~ChildProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  void kill() const { ::kill(pid_, SIGKILL); }
+  int wait() {
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    return status;
+  }
+
+ private:
+  pid_t pid_;
+};
+
+// One TetGen child at a time: a child forked by another thread while this one's pipe is open
+// would inherit its write end, and this read would wait for that child too.
+std::mutex g_tetgen_mutex;
+
 // Runs tetrahedralize_into in a child process and reads what it sends.
 TetgenResult run_isolated(const std::vector<Vec3>& used, const std::vector<Triangle>& faces,
                           const std::vector<int>& index, const TetgenParams& params) {
+  const std::lock_guard<std::mutex> one_at_a_time(g_tetgen_mutex);
+  std::fflush(nullptr);  // the child must not inherit unwritten output and write it again
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
     throw Error(std::string("cannot start TetGen: ") + std::strerror(errno));
   }
-  const pid_t child = ::fork();
-  if (child < 0) {
+  const pid_t pid = ::fork();
+  if (pid < 0) {
     const int error = errno;
     ::close(pipe_fds[0]);
     ::close(pipe_fds[1]);
     throw Error(std::string("cannot start TetGen: ") + std::strerror(error));
   }
-  if (child == 0) {
+  if (pid == 0) {
     ::close(pipe_fds[0]);
     const int null = ::open("/dev/null", O_WRONLY);
-    if (null >= 0) ::dup2(null, STDERR_FILENO);
-    tetrahedralize_into(pipe_fds[1], used, faces, index, params);
-    ::_exit(0);  // no destructors, no atexit handlers, no second flush of the parent's buffers
+    if (null >= 0) {
+      ::dup2(null, STDOUT_FILENO);
+      ::dup2(null, STDERR_FILENO);
+    }
+    int code = 0;
+    try {
+      tetrahedralize_into(pipe_fds[1], used, faces, index, params);
+    } catch (...) {  // out of memory: no result is sent, which the parent reports
+      code = 1;
+    }
+    ::_exit(code);  // no destructors, no atexit handlers, no unwinding into the caller
   }
+  ChildProcess child(pid);
   ::close(pipe_fds[1]);
   // Read until the child closes its end, or kill it at the time limit.
   std::string bytes;
@@ -211,10 +258,8 @@ TetgenResult run_isolated(const std::vector<Vec3>& used, const std::vector<Trian
     bytes.append(buffer, static_cast<std::size_t>(n));
   }
   ::close(pipe_fds[0]);
-  if (timed_out) ::kill(child, SIGKILL);
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
-  }
+  if (timed_out) child.kill();
+  const int status = child.wait();
   if (timed_out) {
     std::ostringstream limit;
     limit << params.time_limit_s;
@@ -227,7 +272,7 @@ TetgenResult run_isolated(const std::vector<Vec3>& used, const std::vector<Trian
       throw Error("TetGen aborted on this surface (signal " + std::to_string(WTERMSIG(status)) +
                   ", an internal check of libtet 1.5.0)");
     }
-    throw Error("TetGen ended without a result");
+    throw Error("TetGen ended without a result (out of memory?)");
   }
   std::memcpy(&header, bytes.data(), sizeof header);
   if (header.status == kNoTetrahedra) throw Error("TetGen produced no tetrahedra");
@@ -262,8 +307,8 @@ TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params) {
     throw Error("TetGen needs a closed surface (" + std::to_string(topology.boundary_edges) +
                 " boundary edges)");
   }
-  if (!(params.time_limit_s > 0) || !std::isfinite(params.time_limit_s)) {
-    throw Error("TetGen's time limit must be a positive number of seconds");
+  if (!(params.time_limit_s > 0) || !(params.time_limit_s <= kMaxTimeLimitS)) {
+    throw Error("TetGen's time limit must be a positive number of seconds, at most 1e6");
   }
   if (params.quality_switches.find_first_not_of(kAllowedSwitchChars) != std::string::npos) {
     throw Error("TetGen switches '" + params.quality_switches +

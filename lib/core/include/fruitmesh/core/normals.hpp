@@ -50,6 +50,7 @@ struct LocalPlane {
 };
 
 /// The plane of point i and the first k - 1 entries of its row (fewer when the row is shorter).
+/// Throws Error for k < 3, `lists` without one row per point, or i out of range.
 LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
                            std::size_t i, std::size_t k);
 
@@ -70,8 +71,10 @@ struct SmallestEigenpair {
   double smallest = 0;         ///< to a few ulps of the largest
   double middle = 0;           ///< these two from a quadratic: to ~1e-8 of the largest when they
   double largest = 0;          ///< nearly coincide, enough to tell a plane from a line
-  Vec3 vector = Vec3::Zero();  ///< unit eigenvector of `smallest`; zero when the smallest
-                               ///< eigenvalue is not simple (a line or a point has no normal)
+  Vec3 vector = Vec3::Zero();  ///< unit eigenvector of `smallest`; zero for a zero or
+                               ///< non-finite matrix. When the smallest eigenvalue is not
+                               ///< simple (a line, a point) it is an arbitrary unit vector:
+                               ///< tell those by `middle` against `largest`
 };
 
 /// Newton's method on the characteristic polynomial from 0, which converges to the smallest

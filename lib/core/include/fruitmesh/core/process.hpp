@@ -9,8 +9,9 @@ namespace fruitmesh {
 /// the virtual machines we measure on a fault costs about 10 us, and `batch` over 420 views
 /// took 29,000 of them, 0.3 ms of each view's median). Blocks up to 32 MiB (glibc's ceiling
 /// for this setting) come from the heap, and the heap is trimmed only when 512 MiB at its top
-/// are free. Peak memory is unchanged; only its return to the system waits for the process to
-/// end. Does nothing outside glibc.
+/// are free. One thread's peak is unchanged, but what it frees stays in its own arena until
+/// the process ends, so a parallel `batch` can hold the sum of its threads' peaks. Does
+/// nothing outside glibc.
 void keep_freed_memory();
 
 }  // namespace fruitmesh

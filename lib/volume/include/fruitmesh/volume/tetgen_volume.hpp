@@ -35,6 +35,7 @@ struct TetgenParams {
   /// [s] TetGen is stopped past this and the call fails: libtet 1.5.0 can loop on surfaces
   /// with many coplanar facets (one height-field mesh of 42 ran for over 10 minutes), where
   /// the meshes it takes need 20-200 ms (YCB fruit, 16k triangles) to seconds for millions.
+  /// At most 1e6.
   double time_limit_s = 60;
 };
 
@@ -54,7 +55,8 @@ struct TetgenResult {
 /// scans), which is then this function's Error, not a crash. Error, in one line, for an open
 /// mesh, bad switches, a self-intersecting surface (checked with self_intersects() before
 /// TetGen runs: libtet 1.5.0 frees its memory twice when it gives up), a TetGen abort, a run
-/// past params.time_limit_s (the child is killed), or any other TetGen refusal.
+/// past params.time_limit_s (the child is killed), or any other TetGen refusal. Calls from
+/// several threads run one after another.
 TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params = {});
 
 /// The tetrahedra as an ASCII MEDIT file (MeshVersionFormatted 2, 1-based indices, reference
