@@ -149,7 +149,6 @@ class Grid {
 
   using Cell = std::array<std::int64_t, 3>;
 
-  std::size_t size() const { return index_.size(); }
   Vec3 point(std::uint32_t slot) const { return {x_[slot], y_[slot], z_[slot]}; }
   std::uint32_t index(std::uint32_t slot) const { return index_[slot]; }
   // Slots are numbered cell by cell, so the slots of one cell are consecutive.

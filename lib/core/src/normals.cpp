@@ -39,16 +39,12 @@ void check_lists(const std::vector<Vec3>& points, const NeighborLists& lists, st
   }
 }
 
-}  // namespace
-
 // Offsets from point i, summed in one pass: they are a few millimetres where the coordinates are
 // tenths of a metre, so the scatter matrix, sum d d^T - count mean mean^T, loses only about
 // eps r^2 / sigma^2 of itself to cancellation (r the neighbourhood's size, sigma its spread).
-LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
-                           std::size_t i, std::size_t k) {
-  if (k < 3 || lists.size() != points.size() || i >= points.size()) {
-    throw Error("plane fitting needs k >= 3, one neighbour row per point and a point in range");
-  }
+// The callers have checked k >= 3, one row per point and i in range.
+LocalPlane plane_of(const std::vector<Vec3>& points, const NeighborLists& lists, std::size_t i,
+                    std::size_t k) {
   const std::size_t begin = lists.row_begin(i);
   const std::size_t end = std::min(lists.row_end(i), begin + (k - 1));
   const Vec3& p = points[i];
@@ -78,11 +74,21 @@ LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists&
   return plane;
 }
 
+}  // namespace
+
+LocalPlane fit_local_plane(const std::vector<Vec3>& points, const NeighborLists& lists,
+                           std::size_t i, std::size_t k) {
+  if (k < 3 || lists.size() != points.size() || i >= points.size()) {
+    throw Error("plane fitting needs k >= 3, one neighbour row per point and a point in range");
+  }
+  return plane_of(points, lists, i, k);
+}
+
 std::vector<LocalPlane> fit_local_planes(const std::vector<Vec3>& points,
                                          const NeighborLists& lists, std::size_t k) {
   check_lists(points, lists, k, "plane fitting");
   std::vector<LocalPlane> planes(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) planes[i] = fit_local_plane(points, lists, i, k);
+  for (std::size_t i = 0; i < points.size(); ++i) planes[i] = plane_of(points, lists, i, k);
   return planes;
 }
 
@@ -152,7 +158,7 @@ std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const Neighb
   check_lists(points, lists, params.k, "normal estimation");
   std::vector<Vec3> normals(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const LocalPlane plane = fit_local_plane(points, lists, i, params.k);
+    const LocalPlane plane = plane_of(points, lists, i, params.k);
     const Vec3 to_view = params.viewpoint - points[i];
     // A neighbourhood without a plane faces the viewer instead.
     const Vec3 n = plane.planar ? plane.normal : Vec3(to_view.normalized());

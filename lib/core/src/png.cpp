@@ -140,15 +140,26 @@ bool write_image(png_structp png, png_infop info, PngContext* context, const Png
   return true;
 }
 
-/// Owns libpng's read structures.
-class ReadStructs {
+enum class PngDirection { kRead, kWrite };
+
+/// Owns libpng's read or write structures.
+template <PngDirection Direction>
+class PngStructs {
  public:
-  explicit ReadStructs(PngContext* context)
-      : png_(png_create_read_struct(PNG_LIBPNG_VER_STRING, context, on_error, on_warning)),
+  explicit PngStructs(PngContext* context)
+      : png_(Direction == PngDirection::kRead
+                 ? png_create_read_struct(PNG_LIBPNG_VER_STRING, context, on_error, on_warning)
+                 : png_create_write_struct(PNG_LIBPNG_VER_STRING, context, on_error, on_warning)),
         info_(png_ ? png_create_info_struct(png_) : nullptr) {}
-  ~ReadStructs() { png_destroy_read_struct(&png_, &info_, nullptr); }
-  ReadStructs(const ReadStructs&) = delete;
-  ReadStructs& operator=(const ReadStructs&) = delete;
+  ~PngStructs() {
+    if constexpr (Direction == PngDirection::kRead) {
+      png_destroy_read_struct(&png_, &info_, nullptr);
+    } else {
+      png_destroy_write_struct(&png_, &info_);
+    }
+  }
+  PngStructs(const PngStructs&) = delete;
+  PngStructs& operator=(const PngStructs&) = delete;
   bool ok() const { return png_ && info_; }
   png_structp png() const { return png_; }
   png_infop info() const { return info_; }
@@ -158,23 +169,8 @@ class ReadStructs {
   png_infop info_;
 };
 
-/// Owns libpng's write structures.
-class WriteStructs {
- public:
-  explicit WriteStructs(PngContext* context)
-      : png_(png_create_write_struct(PNG_LIBPNG_VER_STRING, context, on_error, on_warning)),
-        info_(png_ ? png_create_info_struct(png_) : nullptr) {}
-  ~WriteStructs() { png_destroy_write_struct(&png_, &info_); }
-  WriteStructs(const WriteStructs&) = delete;
-  WriteStructs& operator=(const WriteStructs&) = delete;
-  bool ok() const { return png_ && info_; }
-  png_structp png() const { return png_; }
-  png_infop info() const { return info_; }
-
- private:
-  png_structp png_;
-  png_infop info_;
-};
+using ReadStructs = PngStructs<PngDirection::kRead>;
+using WriteStructs = PngStructs<PngDirection::kWrite>;
 
 std::string size_text(std::uint64_t width, std::uint64_t height) {
   return std::to_string(width) + "x" + std::to_string(height);

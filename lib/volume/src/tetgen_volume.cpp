@@ -98,9 +98,11 @@ bool write_all(int fd, const void* data, std::size_t size) {
   return true;
 }
 
-// TetGen on the prepared surface, in the child: the result goes to `fd`.
+// TetGen on the prepared surface with the parent's parsed switches, in the child: the result
+// goes to `fd`.
 void tetrahedralize_into(int fd, const std::vector<Vec3>& used, const std::vector<Triangle>& faces,
-                         const std::vector<int>& index, const TetgenParams& params) {
+                         const std::vector<int>& index, tetgenbehavior& behavior,
+                         const TetgenParams& params) {
   ChildHeader header;
   tetgenio in;
   in.firstnumber = 0;
@@ -121,9 +123,6 @@ void tetrahedralize_into(int fd, const std::vector<Vec3>& used, const std::vecto
     facet.polygonlist[0].vertexlist = new int[3];
     for (int k = 0; k < 3; ++k) facet.polygonlist[0].vertexlist[k] = index[faces[i][k]];
   }
-  std::string switches = kFixedSwitches + params.quality_switches;
-  tetgenbehavior behavior;
-  behavior.parse_commandline(switches.data());  // checked by the parent
   tetgenio out;
   try {
     tetrahedralize(&behavior, &in, &out);
@@ -204,7 +203,8 @@ std::mutex g_tetgen_mutex;
 
 // Runs tetrahedralize_into in a child process and reads what it sends.
 TetgenResult run_isolated(const std::vector<Vec3>& used, const std::vector<Triangle>& faces,
-                          const std::vector<int>& index, const TetgenParams& params) {
+                          const std::vector<int>& index, tetgenbehavior& behavior,
+                          const TetgenParams& params) {
   const std::lock_guard<std::mutex> one_at_a_time(g_tetgen_mutex);
   std::fflush(nullptr);  // the child must not inherit unwritten output and write it again
   int pipe_fds[2];
@@ -227,7 +227,7 @@ TetgenResult run_isolated(const std::vector<Vec3>& used, const std::vector<Trian
     }
     int code = 0;
     try {
-      tetrahedralize_into(pipe_fds[1], used, faces, index, params);
+      tetrahedralize_into(pipe_fds[1], used, faces, index, behavior, params);
     } catch (...) {  // out of memory: no result is sent, which the parent reports
       code = 1;
     }
@@ -346,7 +346,7 @@ TetgenResult tetgen_volume(const Mesh& mesh, const TetgenParams& params) {
   if (!behavior.parse_commandline(switches.data())) {
     throw Error("TetGen switches '" + params.quality_switches + "' are not valid");
   }
-  return run_isolated(used, clean.faces, index, params);
+  return run_isolated(used, clean.faces, index, behavior, params);
 }
 
 std::string format_tets_medit(const TetMesh& tets) {
