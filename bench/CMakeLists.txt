@@ -8,7 +8,7 @@ fruitmesh_set_warnings(bench_rig)
 
 add_executable(bench_pipeline bench_pipeline.cpp)
 target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # analytic scan
-target_link_libraries(bench_pipeline PRIVATE fruitmesh::weight benchmark::benchmark)
+target_link_libraries(bench_pipeline PRIVATE fruitmesh::pipeline benchmark::benchmark)
 fruitmesh_set_warnings(bench_pipeline)
 
 add_executable(bench_volume bench_volume.cpp)

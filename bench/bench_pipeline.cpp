@@ -3,7 +3,7 @@
 // smoothing, frame, mirror completion, hull, and the whole estimate. Each stage gets the input it
 // gets inside estimate_fruit.
 //   FRUITMESH_BENCH_CLOUD=/tmp/speed_scan/clouds/fruit01_h0.35_r000.ply bench_pipeline
-// Without FRUITMESH_BENCH_CLOUD the cloud is the closed-form scan of tests/weight (a 20 mm
+// Without FRUITMESH_BENCH_CLOUD the cloud is the closed-form scan of tests/pipeline (a 20 mm
 // sphere on a table seen from 0.35 m), written to a temporary binary PLY for the load stage.
 
 #include <benchmark/benchmark.h>
@@ -19,8 +19,8 @@
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/normals.hpp"
 #include "fruitmesh/core/process.hpp"
-#include "fruitmesh/weight/estimate.hpp"
-#include "weight/analytic_scan.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
+#include "pipeline/analytic_scan.hpp"
 
 namespace fruitmesh {
 namespace {

@@ -18,6 +18,7 @@ fruitmesh_add_test(test_core
   SOURCES core/test_cloud_io.cpp core/test_mesh_io.cpp core/test_depth_image.cpp
           core/test_mesh_topology.cpp core/test_file_io.cpp core/test_primitives.cpp
           core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp core/test_png.cpp
+          core/test_intrinsics.cpp
   LIBS fruitmesh::core)
 fruitmesh_add_test(test_volume
   SOURCES volume/test_exact_volume.cpp volume/test_tetgen_volume.cpp volume/test_ray_volume.cpp volume/test_mesh_repair.cpp volume/test_audit.cpp
@@ -39,10 +40,12 @@ add_dependencies(test_cli fruitmesh)
 fruitmesh_add_test(test_reconstruct
   SOURCES reconstruct/test_convex_hull.cpp reconstruct/test_surface.cpp
   LIBS fruitmesh::reconstruct fruitmesh::volume)
+fruitmesh_add_test(test_pipeline
+  SOURCES pipeline/test_estimate.cpp pipeline/test_batch.cpp pipeline/test_standing.cpp
+  LIBS fruitmesh::pipeline fruitmesh::weight fruitmesh::rig)
 fruitmesh_add_test(test_weight
-  SOURCES weight/test_models.cpp weight/test_estimate.cpp weight/test_batch.cpp
-          weight/test_standing.cpp
-  LIBS fruitmesh::weight fruitmesh::rig)
+  SOURCES weight/test_models.cpp
+  LIBS fruitmesh::weight)
 fruitmesh_add_test(test_register
   SOURCES register/test_register.cpp
   LIBS fruitmesh::register fruitmesh::rig nlohmann_json::nlohmann_json)

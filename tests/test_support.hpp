@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "fruitmesh/core/intrinsics.hpp"
 #include "fruitmesh/core/mesh.hpp"
 
 namespace fruitmesh::test {
@@ -30,6 +31,20 @@ inline std::vector<std::filesystem::path> ycb_meshes() {
   }
   std::sort(meshes.begin(), meshes.end());
   return meshes;
+}
+
+/// A distortion-free pinhole camera.
+inline Intrinsics pinhole(int width, int height, double fx, double fy, double cx, double cy,
+                          double metres_per_unit) {
+  Intrinsics in;
+  in.width = width;
+  in.height = height;
+  in.fx = fx;
+  in.fy = fy;
+  in.cx = cx;
+  in.cy = cy;
+  in.metres_per_unit = metres_per_unit;
+  return in;
 }
 
 /// A fresh folder under the system temp dir, removed with everything in it at destruction.

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "fruitmesh/weight/estimate.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
 
 namespace CLI {
 class App;

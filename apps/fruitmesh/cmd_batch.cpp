@@ -10,7 +10,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/pipeline/batch.hpp"
 
 namespace fruitmesh::cli {
 namespace {

@@ -8,7 +8,8 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/core/dataset.hpp"
+#include "fruitmesh/weight/calibration.hpp"
 #include "fruitmesh/weight/models.hpp"
 
 namespace fruitmesh::cli {

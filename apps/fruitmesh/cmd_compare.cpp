@@ -17,9 +17,9 @@
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
-#include "fruitmesh/weight/batch.hpp"
-#include "fruitmesh/weight/dataset.hpp"
-#include "fruitmesh/weight/estimate.hpp"
+#include "fruitmesh/pipeline/batch.hpp"
+#include "fruitmesh/core/dataset.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
 
 namespace fruitmesh::cli {
 namespace {

@@ -9,7 +9,8 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/pipeline/batch.hpp"
+#include "fruitmesh/weight/calibration.hpp"
 #include "fruitmesh/weight/evaluation.hpp"
 
 namespace fruitmesh::cli {

@@ -10,8 +10,8 @@
 #include "commands.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
-#include "fruitmesh/weight/batch.hpp"
-#include "fruitmesh/weight/estimate.hpp"
+#include "fruitmesh/pipeline/batch.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
 
 namespace fruitmesh::cli {
 namespace {

@@ -1,9 +1,11 @@
 fruitmesh_add_module(core
   SOURCES
     src/cloud_io.cpp
+    src/dataset.cpp
     src/depth_image.cpp
     src/error.cpp
     src/file_io.cpp
+    src/intrinsics.cpp
     src/kdtree.cpp
     src/knn_grid.cpp
     src/mesh_io.cpp
@@ -20,6 +22,7 @@ fruitmesh_add_module(core
     src/stl.cpp
     src/voxel.cpp
     src/xyz.cpp
+    src/yaml_subset.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_features(fruitmesh_core PUBLIC cxx_std_20)

@@ -1,12 +1,9 @@
-find_package(TBB REQUIRED CONFIG)
-
+# Weight models (kV, k1V + k2D, XXY, XYZ, random forest), their evaluation, and the results
+# table read back for calibration.
 fruitmesh_add_module(weight
   SOURCES
-    src/batch.cpp
-    src/dataset.cpp
-    src/estimate.cpp
+    src/calibration.cpp
     src/evaluation.cpp
-    src/features.cpp
     src/models.cpp
-  PUBLIC fruitmesh::segment fruitmesh::frame fruitmesh::complete fruitmesh::reconstruct
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_ml TBB::tbb)
+  PUBLIC fruitmesh::pipeline
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_ml)

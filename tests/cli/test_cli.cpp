@@ -20,6 +20,7 @@
 #include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/png.hpp"
 #include "fruitmesh/core/primitives.hpp"
 #include "test_support.hpp"
 
@@ -159,7 +160,7 @@ TEST(BadInputCorpus, EveryFileExitsTwoWithOneLineAndWritesNothing) {
   test::TempDir dir;
   // A good depth image and intrinsics to pair with the bad intrinsics and bad images.
   DepthImage depth;
-  depth.intrinsics = {2, 2, 600, 600, 0.5, 0.5, 0.001};
+  depth.intrinsics = test::pinhole(2, 2, 600, 600, 0.5, 0.5, 0.001);
   depth.pixels = {1000, 1000, 1000, 1000};
   write_depth_image(dir / "ok.png", dir / "ok.json", depth);
 
@@ -251,6 +252,88 @@ std::vector<std::string> table_row(const std::string& text, const std::string& n
   if (std::abs(std::stod(text) - value) <= half_unit) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
          << "'" << text << "' is not " << value << " rounded to " << decimals << " decimals";
+}
+
+/// tests/data/frames: the reference strawberry (label 2) and pear (label 3) on a table.
+struct Frame {
+  std::filesystem::path dir = test::source_dir() / "tests" / "data" / "frames";
+  std::string depth =
+      quoted(dir / "two_fruit.png") + " --intrinsics " + quoted(dir / "two_fruit_rs2.json");
+  std::string mask = quoted(dir / "two_fruit_labels.png");
+};
+// meshes/README.md's volumes. The chain's error on one view of each (mirror-hull, SR300 noise
+// at 0.45 m) is within 20% for both fruit (the pear, a lying fruit the strawberry rules were
+// not made for, measures +19%): the bound tells which fruit was measured, not how well.
+constexpr double kStrawberryCm3 = 20.346, kPearCm3 = 203.337, kWhichFruitTol = 0.20;
+
+TEST(CliEstimateFrame, AMaskAndLabelMeasureThatFruitAndReportTheOther) {
+  const Frame f;
+  for (const auto& [label, truth] : {std::pair{2, kStrawberryCm3}, std::pair{3, kPearCm3}}) {
+    const auto r = run_command("estimate " + f.depth + " --mask " + f.mask + " --label " +
+                               std::to_string(label) + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(j["volume_cm3"].get<double>(), truth, kWhichFruitTol * truth) << label;
+    EXPECT_EQ(j["other_objects"]["count"].get<int>(), 1) << label;
+    EXPECT_EQ(j["bbox_px"].size(), 4u);
+  }
+}
+
+TEST(CliEstimateFrame, AllMeasuresEveryObjectAndARegionPicksOne) {
+  const Frame f;
+  test::TempDir dir;
+  const auto r =
+      run_command("estimate " + f.depth + " --rgb " + quoted(f.dir / "two_fruit_rgb.png") +
+                  " --all --json --mesh-out " + quoted(dir / "fruit_{id}.ply"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["fruits"].size(), 2u);
+  const auto& pear = j["fruits"][0];  // largest first
+  const auto& strawberry = j["fruits"][1];
+  EXPECT_EQ(pear["id"].get<int>(), 0);
+  EXPECT_NEAR(pear["volume_cm3"].get<double>(), kPearCm3, kWhichFruitTol * kPearCm3);
+  EXPECT_NEAR(strawberry["volume_cm3"].get<double>(), kStrawberryCm3,
+              kWhichFruitTol * kStrawberryCm3);
+  for (int id : {0, 1}) {
+    const auto mesh = dir / ("fruit_" + std::to_string(id) + ".ply");
+    EXPECT_NEAR(closed_mesh_volume_cm3(mesh), j["fruits"][id]["volume_cm3"].get<double>(), 1e-6);
+  }
+  // The strawberry's own pixel box as a region measures it alone, as --all did.
+  const auto& box = strawberry["bbox_px"];
+  const std::string roi =
+      std::to_string(box[0].get<int>()) + "," + std::to_string(box[1].get<int>()) + "," +
+      std::to_string(box[2].get<int>()) + "," + std::to_string(box[3].get<int>());
+  const auto one = run_command("estimate " + f.depth + " --roi " + roi + " --json");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(one.out)["volume_cm3"].get<double>(),
+                   strawberry["volume_cm3"].get<double>());
+}
+
+TEST(CliEstimateFrame, BadRegionsMasksAndLabelsExitTwoAndWriteNothing) {
+  const Frame f;
+  test::TempDir dir;
+  test::write_text(dir / "small.png", [] {
+    PngImage tiny{.width = 2, .height = 2, .channels = 1, .bit_depth = 8, .bytes = {0, 2, 2, 0}};
+    return encode_png(tiny);
+  }());
+  const std::string out = " --mesh-out " + quoted(dir / "m.ply");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"roi outside", f.depth + " --roi 600,400,700,480"},
+      {"roi empty", f.depth + " --roi 10,10,10,20"},
+      {"roi not numbers", f.depth + " --roi a,b,c,d"},
+      {"roi on bare table", f.depth + " --roi 0,0,20,20"},
+      {"mask of another size", f.depth + " --mask " + quoted(dir / "small.png")},
+      {"label not there", f.depth + " --mask " + f.mask + " --label 9"},
+      {"label without mask", f.depth + " --label 2"},
+      {"all with a region", f.depth + " --all --roi 0,0,100,100"},
+      {"all without {id}", f.depth + " --all"},
+      {"rgb on a cloud", quoted(test::source_dir() / "tests/data/scans/strawberry_0.35m.ply") +
+                             " --rgb " + quoted(f.dir / "two_fruit_rgb.png")},
+  };
+  for (const auto& [what, args] : cases) {
+    expect_one_line_error(run_command("estimate " + args + out), what);
+    EXPECT_FALSE(std::filesystem::exists(dir / "m.ply")) << what;
+  }
 }
 
 TEST(CliReconstruct, EachFastStrategyWritesTheClosedMeshWhoseVolumeItPrints) {

@@ -14,7 +14,7 @@ namespace {
 
 DepthImage sample_depth() {
   DepthImage depth;
-  depth.intrinsics = {4, 3, 600.0, 610.0, 1.5, 1.0, 0.001};
+  depth.intrinsics = test::pinhole(4, 3, 600.0, 610.0, 1.5, 1.0, 0.001);
   depth.pixels = {0,    250, 251, 65535,  //
                   1000, 0,   0,   0,      //
                   300,  400, 450, 1};

@@ -13,6 +13,7 @@
 #include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/png.hpp"
+#include "test_support.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -227,7 +228,7 @@ TEST(Png, ReadsFilesFromAnIndependentEncoderPixelByPixel) {
 
   // The depth reader goes through the same decoder.
   const DepthImage depth =
-      decode_depth_png(view_of(kGrey16), {0, 0, 500, 500, 1, 1, 0.001}, "grey16");
+      decode_depth_png(view_of(kGrey16), test::pinhole(0, 0, 500, 500, 1, 1, 0.001), "grey16");
   EXPECT_EQ(depth.intrinsics.width, 3);
   EXPECT_EQ(depth.pixels, (std::vector<std::uint16_t>{0, 1, 65535, 256, 0x1234, 32768}));
 }

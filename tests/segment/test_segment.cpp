@@ -61,7 +61,9 @@ TEST(SegmentFruit, FindsTheSphereFromQuarterToFortyFiveCentimetres) {
     RecordProperty("sphere_points" + at, static_cast<int>(truth));
     RecordProperty("fruit_points" + at, static_cast<int>(r.points.fruit));
     RecordProperty("above_points" + at, static_cast<int>(r.points.above));
-    EXPECT_NEAR(r.fruit_axis_distance_m, 0.005, 0.001);  // centroid near (0.004, -0.003)
+    // The view is centred near the optical axis, so its median ray runs through the sphere:
+    // the closest fruit point lies within one pixel pitch (~0.7 mm at 0.35 m) of it.
+    EXPECT_LT(r.fruit_ray_distance_m, 0.0015);
     EXPECT_DOUBLE_EQ(r.margin_m, std::max(3 * r.plane.sigma_m, 0.002));
     for (std::size_t j = 0; j < r.fruit.size(); ++j) {
       EXPECT_EQ(r.fruit.points[j], img.cloud.points[r.fruit_indices[j]]);
@@ -69,7 +71,7 @@ TEST(SegmentFruit, FindsTheSphereFromQuarterToFortyFiveCentimetres) {
   }
 }
 
-TEST(SegmentFruit, PicksTheClusterNearestTheOpticalAxis) {
+TEST(SegmentFruit, PicksTheObjectOnTheMedianViewingRay) {
   for (double side : {1.0, -1.0}) {
     test::Scene scene;
     scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, 0.01 * side, 0.0));
@@ -79,6 +81,75 @@ TEST(SegmentFruit, PicksTheClusterNearestTheOpticalAxis) {
     EXPECT_EQ(r.other_clusters, 1u);
     for (std::size_t i : r.fruit_indices) EXPECT_EQ(img.labels[i], 0);
     EXPECT_GT(r.points.above, r.points.fruit + count_label(img, 1) / 2);
+  }
+}
+
+// A crop of the cloud moves its median viewing ray: the fruit is the object at the crop's
+// centre, the largest one there, never the nearest to the optical axis.
+TEST(SegmentFruit, ACropPicksTheObjectAtItsCentre) {
+  test::Scene scene;
+  scene.ellipsoids.push_back(test::sphere_on_table(0.02, 0.35, 0.0, 0.0));    // on the axis
+  scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, 0.05, 0.0));  // to the right
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 14});
+  // A crop centred on the right sphere that takes in a slice of the one on the axis.
+  PointCloud crop;
+  std::vector<int> labels;
+  for (std::size_t i = 0; i < img.cloud.size(); ++i) {
+    const Vec3& p = img.cloud.points[i];
+    if (std::abs(p.x() / p.z() * 0.35 - 0.045) < 0.035 && std::abs(p.y() / p.z() * 0.35) < 0.03) {
+      crop.points.push_back(p);
+      labels.push_back(img.labels[i]);
+    }
+  }
+  ASSERT_GT(std::count(labels.begin(), labels.end(), 0), 50);  // the slice is an object too
+  const SegmentResult r = segment_fruit(crop);
+  for (std::size_t i : r.fruit_indices) EXPECT_EQ(labels[i], 1);
+  EXPECT_LT(r.fruit_ray_distance_m, 0.0015);
+}
+
+TEST(SegmentFruit, ARegionOrAMaskChoosesTheObject) {
+  test::Scene scene;
+  scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, 0.0, 0.0));
+  scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, -0.04, 0.0));
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 15});
+  // A region over the left sphere's right half: the whole left sphere is the fruit.
+  ObjectChoice region;
+  region.eligible.resize(img.cloud.size());
+  std::size_t in_region = 0;
+  for (std::size_t i = 0; i < img.cloud.size(); ++i) {
+    const Vec3& p = img.cloud.points[i];
+    region.eligible[i] = p.x() / p.z() * 0.35 > -0.04 && p.x() / p.z() * 0.35 < -0.02;
+    in_region += img.labels[i] == 1 && region.eligible[i];
+  }
+  const SegmentResult whole = segment_fruit(img.cloud, {}, region);
+  for (std::size_t i : whole.fruit_indices) EXPECT_EQ(img.labels[i], 1);
+  EXPECT_GT(whole.points.fruit, in_region + in_region / 2);  // the half outside came too
+  EXPECT_EQ(whole.other_points.size(), whole.other_clusters);
+  // The same pixels as a mask: only the points inside it.
+  ObjectChoice mask = region;
+  mask.only_eligible_points = true;
+  const SegmentResult part = segment_fruit(img.cloud, {}, mask);
+  for (std::size_t i : part.fruit_indices) EXPECT_TRUE(region.eligible[i] && img.labels[i] == 1);
+  // A region on bare table holds no object.
+  ObjectChoice empty;
+  empty.eligible.assign(img.cloud.size(), 0);
+  EXPECT_THROW(segment_fruit(img.cloud, {}, empty), Error);
+  ObjectChoice wrong_size;
+  wrong_size.eligible.assign(3, 1);
+  EXPECT_THROW(segment_fruit(img.cloud, {}, wrong_size), Error);
+}
+
+TEST(SegmentObjects, EveryObjectLargestFirst) {
+  test::Scene scene;
+  scene.ellipsoids.push_back(test::sphere_on_table(0.012, 0.35, 0.03, 0.0));
+  scene.ellipsoids.push_back(test::sphere_on_table(0.018, 0.35, -0.03, 0.0));
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 16});
+  const std::vector<SegmentResult> objects = segment_objects(img.cloud);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_GT(objects[0].points.fruit, objects[1].points.fruit);
+  for (int o = 0; o < 2; ++o) {
+    for (std::size_t i : objects[o].fruit_indices) EXPECT_EQ(img.labels[i], 1 - o);
+    EXPECT_EQ(objects[o].fruit_neighbors.size(), objects[o].fruit.size());
   }
 }
 

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "fruitmesh/core/error.hpp"
-#include "fruitmesh/weight/dataset.hpp"
+#include "fruitmesh/core/dataset.hpp"
 #include "fruitmesh/weight/evaluation.hpp"
 #include "fruitmesh/weight/models.hpp"
 #include "test_support.hpp"

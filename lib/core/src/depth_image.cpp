@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -13,24 +12,6 @@
 
 namespace fruitmesh {
 namespace {
-
-double require_number(const nlohmann::json& json, const char* key, const std::string& name) {
-  const auto it = json.find(key);
-  if (it == json.end()) throw Error(name + ": intrinsics lack '" + key + "'");
-  if (!it->is_number() || !std::isfinite(it->get<double>())) {
-    throw Error(name + ": intrinsics '" + key + "' is not a finite number");
-  }
-  return it->get<double>();
-}
-
-int optional_size(const nlohmann::json& json, const char* key, const std::string& name) {
-  const auto it = json.find(key);
-  if (it == json.end()) return 0;
-  if (!it->is_number_integer() || it->get<long long>() <= 0 || it->get<long long>() > 1 << 16) {
-    throw Error(name + ": intrinsics '" + key + "' is not a positive image size");
-  }
-  return it->get<int>();
-}
 
 constexpr std::uint32_t kMaxSide = 16384;  ///< no depth camera comes near this many pixels a side
 
@@ -101,43 +82,6 @@ void check_png_structure(std::string_view png, const std::string& name) {
 
 }  // namespace
 
-Intrinsics parse_intrinsics(std::string_view json_text, const std::string& name) {
-  const nlohmann::json json = nlohmann::json::parse(json_text, nullptr, /*allow_exceptions=*/false);
-  if (json.is_discarded()) throw Error(name + ": not valid JSON");
-  if (!json.is_object()) throw Error(name + ": intrinsics must be a JSON object");
-  Intrinsics in;
-  in.fx = require_number(json, "fx", name);
-  in.fy = require_number(json, "fy", name);
-  in.cx = require_number(json, "cx", name);
-  in.cy = require_number(json, "cy", name);
-  const double depth_scale = require_number(json, "depth_scale", name);
-  in.width = optional_size(json, "width", name);
-  in.height = optional_size(json, "height", name);
-  if (!(in.fx > 0) || !(in.fy > 0)) throw Error(name + ": intrinsics fx and fy must be positive");
-  if (!(depth_scale > 0)) throw Error(name + ": intrinsics depth_scale must be positive");
-  // Open3D states units per metre (1000), RealSense metres per unit (0.001): see the header.
-  in.metres_per_unit = depth_scale >= 1 ? 1.0 / depth_scale : depth_scale;
-  return in;
-}
-
-Intrinsics read_intrinsics(const std::filesystem::path& path) {
-  const MappedFile file(path);
-  if (file.bytes().empty()) throw_file_error(path, "empty file");
-  return parse_intrinsics(file.bytes(), path.string());
-}
-
-std::string format_intrinsics(const Intrinsics& in) {
-  nlohmann::ordered_json json;
-  json["width"] = in.width;
-  json["height"] = in.height;
-  json["fx"] = in.fx;
-  json["fy"] = in.fy;
-  json["cx"] = in.cx;
-  json["cy"] = in.cy;
-  json["depth_scale"] = 1.0 / in.metres_per_unit;
-  return json.dump(2) + "\n";
-}
-
 DepthImage decode_depth_png(std::string_view png_bytes, const Intrinsics& intrinsics,
                             const std::string& name) {
   check_png_structure(png_bytes, name);
@@ -166,18 +110,78 @@ DepthImage read_depth_image(const std::filesystem::path& png, const std::filesys
   return decode_depth_png(file.bytes(), intrinsics, png.string());
 }
 
-PointCloud depth_to_cloud(const DepthImage& depth) {
+DepthCloud depth_to_cloud_with_pixels(const DepthImage& depth) {
   const Intrinsics& in = depth.intrinsics;
-  PointCloud cloud;
+  const bool distorted = in.distorted();
+  DepthCloud out;
   for (int v = 0; v < in.height; ++v) {
     for (int u = 0; u < in.width; ++u) {
-      const std::uint16_t value = depth.pixels[static_cast<std::size_t>(v) * in.width + u];
+      const std::size_t pixel = static_cast<std::size_t>(v) * in.width + u;
+      const std::uint16_t value = depth.pixels[pixel];
       if (value == 0) continue;
       const double z = value * in.metres_per_unit;
-      cloud.points.emplace_back((u - in.cx) * z / in.fx, (v - in.cy) * z / in.fy, z);
+      if (distorted) {
+        const Eigen::Vector2d ray =
+            undistort_normalized(in, {(u - in.cx) / in.fx, (v - in.cy) / in.fy});
+        out.cloud.points.emplace_back(ray.x() * z, ray.y() * z, z);
+      } else {
+        out.cloud.points.emplace_back((u - in.cx) * z / in.fx, (v - in.cy) * z / in.fy, z);
+      }
+      out.pixels.push_back(static_cast<std::uint32_t>(pixel));
     }
   }
-  return cloud;
+  return out;
+}
+
+PointCloud depth_to_cloud(const DepthImage& depth) {
+  return std::move(depth_to_cloud_with_pixels(depth).cloud);
+}
+
+ColorImage decode_color_png(std::string_view png_bytes, const std::string& name, int max_side) {
+  const PngImage image = decode_png(png_bytes, name, PngLayout::kRgb8, max_side);
+  ColorImage out;
+  out.width = image.width;
+  out.height = image.height;
+  out.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
+  for (std::size_t i = 0; i < out.pixels.size(); ++i) {
+    out.pixels[i] = {image.bytes[3 * i], image.bytes[3 * i + 1], image.bytes[3 * i + 2]};
+  }
+  return out;
+}
+
+ColorImage read_color_image(const std::filesystem::path& png) {
+  const MappedFile file(png);
+  return decode_color_png(file.bytes(), png.string(), static_cast<int>(kMaxSide));
+}
+
+void attach_colors(DepthCloud& depth_cloud, const ColorImage& color, int width, int height,
+                   const std::string& name) {
+  if (color.width != width || color.height != height) {
+    throw Error(name + ": colour image is " + std::to_string(color.width) + "x" +
+                std::to_string(color.height) + " but the depth image " + std::to_string(width) +
+                "x" + std::to_string(height) + " (it must be aligned to the depth)");
+  }
+  depth_cloud.cloud.colors.resize(depth_cloud.pixels.size());
+  for (std::size_t i = 0; i < depth_cloud.pixels.size(); ++i) {
+    depth_cloud.cloud.colors[i] = color.pixels[depth_cloud.pixels[i]];
+  }
+}
+
+LabelImage read_label_image(const std::filesystem::path& png) {
+  const MappedFile file(png);
+  const PngImage image =
+      decode_png(file.bytes(), png.string(), PngLayout::kGreyLabels, static_cast<int>(kMaxSide));
+  LabelImage out;
+  out.width = image.width;
+  out.height = image.height;
+  out.labels.resize(static_cast<std::size_t>(image.width) * image.height);
+  for (std::size_t i = 0; i < out.labels.size(); ++i) {
+    out.labels[i] =
+        image.bit_depth == 8
+            ? image.bytes[i]
+            : static_cast<std::uint16_t>(image.bytes[2 * i] << 8 | image.bytes[2 * i + 1]);
+  }
+  return out;
 }
 
 void write_depth_image(const std::filesystem::path& png, const std::filesystem::path& json,

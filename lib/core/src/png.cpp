@@ -248,6 +248,11 @@ PngImage decode_png(std::string_view png, const std::string& name, PngLayout lay
     throw Error(name + ": PNG is " + std::to_string(header.bit_depth) + "-bit colour type " +
                 std::to_string(header.colour_type) + ", not 16-bit grey");
   }
+  if (layout == PngLayout::kGreyLabels && (header.colour_type != PNG_COLOR_TYPE_GRAY ||
+                                           (header.bit_depth != 8 && header.bit_depth != 16))) {
+    throw Error(name + ": PNG is " + std::to_string(header.bit_depth) + "-bit colour type " +
+                std::to_string(header.colour_type) + ", not an 8- or 16-bit grey label image");
+  }
   if (static_cast<double>(header.row_bytes) * header.height >
       kMaxDeflateRatio * static_cast<double>(png.size())) {
     throw Error(name + ": corrupt or truncated PNG (" + size_text(header.width, header.height) +
@@ -257,7 +262,9 @@ PngImage decode_png(std::string_view png, const std::string& name, PngLayout lay
   image.width = static_cast<int>(header.width);
   image.height = static_cast<int>(header.height);
   image.channels = layout == PngLayout::kRgb8 ? 3 : 1;
-  image.bit_depth = layout == PngLayout::kRgb8 ? 8 : 16;
+  image.bit_depth = layout == PngLayout::kRgb8         ? 8
+                    : layout == PngLayout::kGreyLabels ? static_cast<int>(header.bit_depth)
+                                                       : 16;
   const std::size_t row_bytes =
       static_cast<std::size_t>(image.width) * image.channels * (image.bit_depth / 8);
   image.bytes.resize(row_bytes * header.height);

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "fruitmesh/core/cloud_io.hpp"
+#include "fruitmesh/core/dataset.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
@@ -293,12 +294,13 @@ double draw_mass_g(std::uint64_t seed, int index, double min_g, double max_g) {
 }
 
 std::string format_manifest(const std::vector<ScanView>& views) {
-  std::string text = "file,mass_g,volume_cm3,fruit_id,height_m,roll_deg\n";
+  CsvTable table;
+  table.header = {"file", "mass_g", "volume_cm3", "fruit_id", "height_m", "roll_deg"};
   for (const ScanView& v : views) {
-    text += v.file + ',' + number(v.mass_g) + ',' + number(v.volume_cm3) + ',' + v.fruit_id + ',' +
-            number(v.height_m) + ',' + number(v.roll_deg) + '\n';
+    table.rows.push_back({v.file, number(v.mass_g), number(v.volume_cm3), v.fruit_id,
+                          number(v.height_m), number(v.roll_deg)});
   }
-  return text;
+  return format_csv(table);
 }
 
 std::string format_poses(const std::vector<ScanView>& views) {

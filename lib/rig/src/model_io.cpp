@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
@@ -243,14 +244,11 @@ Texture decode_jpeg_texture(std::string_view bytes, const std::filesystem::path&
 }
 
 Texture decode_png_texture(std::string_view bytes, const std::filesystem::path& image_path) {
-  const PngImage image = decode_png(bytes, image_path.string(), PngLayout::kRgb8, kMaxTextureSide);
+  ColorImage image = decode_color_png(bytes, image_path.string(), kMaxTextureSide);
   Texture texture;
   texture.width = image.width;
   texture.height = image.height;
-  texture.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
-  for (std::size_t i = 0; i < texture.pixels.size(); ++i) {
-    texture.pixels[i] = {image.bytes[3 * i], image.bytes[3 * i + 1], image.bytes[3 * i + 2]};
-  }
+  texture.pixels = std::move(image.pixels);
   return texture;
 }
 

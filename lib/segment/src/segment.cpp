@@ -38,11 +38,40 @@ std::vector<std::size_t> compose(const std::vector<std::size_t>& outer,
   return out;
 }
 
-double axis_distance_m(const PointCloud& cloud, const std::vector<std::size_t>& cluster) {
-  Vec3 centroid = Vec3::Zero();
-  for (std::size_t i : cluster) centroid += cloud.points[i];
-  centroid /= static_cast<double>(cluster.size());
-  return std::hypot(centroid.x(), centroid.y());
+Error too_few(const SegmentParams& params, std::size_t count, const char* where) {
+  return Error("segmentation: too few fruit points (" + std::to_string(count) + " " + where +
+               ", need " + std::to_string(params.min_fruit_points) + ")");
+}
+
+/// The cloud's median viewing ray: the per-axis median of x/z and y/z over at most
+/// kRaySample points taken at a regular stride (a median needs no more to settle to a pixel).
+Vec3 median_viewing_ray(const PointCloud& cloud) {
+  constexpr std::size_t kRaySample = 65536;
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kRaySample);
+  std::vector<double> xs, ys;
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    const Vec3& p = cloud.points[i];
+    if (p.z() <= 0) continue;  // behind the camera: not a pixel's point
+    xs.push_back(p.x() / p.z());
+    ys.push_back(p.y() / p.z());
+  }
+  if (xs.empty()) return Vec3::UnitZ();
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  return Vec3(median(xs), median(ys), 1.0).normalized();
+}
+
+/// Closest approach of the ray from the camera along unit `ray` to the cluster's points.
+double ray_distance_m(const PointCloud& cloud, const std::vector<std::size_t>& cluster,
+                      const Vec3& ray) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i : cluster) {
+    const Vec3& p = cloud.points[i];
+    best = std::min(best, (p - p.dot(ray) * ray).squaredNorm());
+  }
+  return std::sqrt(best);
 }
 
 // The plane of each fruit point over itself and its first k - 1 fruit neighbours. A fruit
@@ -70,10 +99,23 @@ std::vector<LocalPlane> fruit_planes(const std::vector<Vec3>& fruit,
   return planes;
 }
 
-}  // namespace
+/// What every object's segmentation shares: the plane, the filters' survivors, their
+/// neighbour lists and planes, and the clusters.
+struct Scene {
+  SegmentResult shared;                    ///< plane, counts up to the filters, margin
+  std::vector<std::size_t> above;          ///< input indices above the plane (thinned)
+  NeighborLists above_neighbors;           ///< one search over `above`
+  std::vector<std::size_t> sor_kept_rows;  ///< rows of `above` the outlier filter kept
+  NeighborLists sor_neighbors;             ///< above_neighbors restricted to those rows
+  VeilResult veil;                         ///< the veil filter over the survivors
+  std::vector<std::size_t> kept;           ///< input indices left after both filters
+  PointCloud kept_cloud;                   ///< their points
+  ClusterResult clusters;                  ///< over kept_cloud, largest first
+};
 
-SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params) {
-  SegmentResult result;
+Scene segment_scene(const PointCloud& cloud, const SegmentParams& params) {
+  Scene scene;
+  SegmentResult& result = scene.shared;
   result.points.input = cloud.size();
   try {
     result.plane = fit_plane(cloud, params.plane);
@@ -84,7 +126,7 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
 
   // The fruit side is the camera side: the plane normal points to the camera (d > 0).
   result.margin_m = std::max(params.margin_sigma * result.plane.sigma_m, params.margin_floor_m);
-  std::vector<std::size_t> above;
+  std::vector<std::size_t>& above = scene.above;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (result.plane.plane.signed_distance_m(cloud.points[i]) > result.margin_m) {
       above.push_back(i);
@@ -105,12 +147,8 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
                 std::to_string(cloud.size()) + " points, " + std::to_string(result.points.plane) +
                 " on the plane)");
   }
-  const auto too_few = [&](std::size_t count, const char* where) {
-    return Error("segmentation: too few fruit points (" + std::to_string(count) + " " + where +
-                 ", need " + std::to_string(params.min_fruit_points) + ")");
-  };
   if (above.size() <= params.outliers.k || above.size() < params.min_fruit_points) {
-    throw too_few(above.size(), "above the plane");
+    throw too_few(params, above.size(), "above the plane");
   }
 
   // One neighbour search above the plane serves the outlier filter, the veil filter's normals
@@ -119,52 +157,126 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
   const PointCloud above_cloud = select_points(cloud, above);
   const std::size_t veil_others = params.veil.k > 0 ? params.veil.k - 1 : 0;
   const std::size_t k = std::max({params.outliers.k, veil_others, params.neighbors_k});
-  const NeighborLists above_neighbors = knn_lists(above_cloud.points, k);
+  scene.above_neighbors = knn_lists(above_cloud.points, k);
 
   // Statistical outlier removal (eqs. 1-3) on everything above the plane.
-  const OutlierResult filtered = remove_statistical_outliers(above_neighbors, params.outliers);
+  const OutlierResult filtered =
+      remove_statistical_outliers(scene.above_neighbors, params.outliers);
   result.points.outliers_removed = filtered.removed;
+  scene.sor_kept_rows = filtered.kept;
   const std::vector<std::size_t> sor_kept = compose(above, filtered.kept);
   // Veil points (flying pixels) come in sheets, which the statistical filter keeps.
-  const NeighborLists sor_neighbors = restrict_lists(above_neighbors, filtered.kept);
-  const VeilResult veil =
-      remove_veil_points(select_points(cloud, sor_kept), sor_neighbors, params.veil);
-  result.points.veil_removed = veil.removed;
-  const std::vector<std::size_t> kept = compose(sor_kept, veil.kept);
-  const PointCloud kept_cloud = select_points(cloud, kept);
+  scene.sor_neighbors = restrict_lists(scene.above_neighbors, filtered.kept);
+  scene.veil = remove_veil_points(select_points(cloud, sor_kept), scene.sor_neighbors, params.veil);
+  result.points.veil_removed = scene.veil.removed;
+  scene.kept = compose(sor_kept, scene.veil.kept);
+  scene.kept_cloud = select_points(cloud, scene.kept);
 
-  const ClusterResult clusters = euclidean_clusters(kept_cloud, params.clusters);
-  if (clusters.clusters.empty()) {
+  scene.clusters = euclidean_clusters(scene.kept_cloud, params.clusters);
+  if (scene.clusters.clusters.empty()) {
     throw Error("segmentation: no points above the placement plane form a cluster (" +
-                std::to_string(kept.size()) + " scattered points, a cluster needs " +
+                std::to_string(scene.kept.size()) + " scattered points, a cluster needs " +
                 std::to_string(params.clusters.min_points) + ")");
   }
-  // The fruit: of the clusters big enough to be one, the nearest the optical axis.
-  std::size_t best = clusters.clusters.size();
-  double best_distance = std::numeric_limits<double>::infinity();
-  for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
-    if (clusters.clusters[c].size() < params.min_fruit_points) continue;
-    const double d = axis_distance_m(kept_cloud, clusters.clusters[c]);
-    if (d < best_distance) {
-      best_distance = d;
-      best = c;
-    }
-  }
-  if (best == clusters.clusters.size()) {  // clusters are sorted largest first
-    throw too_few(clusters.clusters.front().size(), "in the largest cluster");
-  }
-  result.fruit_indices = compose(kept, clusters.clusters[best]);
-  const std::vector<std::size_t> fruit_in_sor = compose(veil.kept, clusters.clusters[best]);
-  result.fruit_neighbors = restrict_lists(above_neighbors, compose(filtered.kept, fruit_in_sor));
+  return scene;
+}
+
+/// The object made of `members` (rows of kept_cloud) of cluster `chosen`, with its neighbour
+/// lists and planes.
+SegmentResult extract_object(const PointCloud& cloud, const Scene& scene,
+                             const SegmentParams& params, std::size_t chosen,
+                             const std::vector<std::size_t>& members) {
+  SegmentResult result = scene.shared;
+  result.fruit_indices = compose(scene.kept, members);
+  const std::vector<std::size_t> fruit_in_sor = compose(scene.veil.kept, members);
+  result.fruit_neighbors =
+      restrict_lists(scene.above_neighbors, compose(scene.sor_kept_rows, fruit_in_sor));
   result.points.fruit = result.fruit_indices.size();
-  result.other_clusters = clusters.clusters.size() - 1;
-  result.fruit_axis_distance_m = best_distance;
+  const auto& clusters = scene.clusters.clusters;
+  result.other_clusters = clusters.size() - 1;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    if (c != chosen) result.other_points.push_back(clusters[c].size());
+  }
   result.fruit = select_points(cloud, result.fruit_indices);
-  if (!veil.planes.empty()) {
-    result.fruit_planes = fruit_planes(result.fruit.points, result.fruit_neighbors, sor_neighbors,
-                                       fruit_in_sor, veil.planes, params.veil.k);
+  if (!scene.veil.planes.empty()) {
+    result.fruit_planes =
+        fruit_planes(result.fruit.points, result.fruit_neighbors, scene.sor_neighbors, fruit_in_sor,
+                     scene.veil.planes, params.veil.k);
   }
   return result;
+}
+
+}  // namespace
+
+SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params,
+                            const ObjectChoice& choice) {
+  if (!choice.eligible.empty() && choice.eligible.size() != cloud.size()) {
+    throw Error("segmentation: the region marks " + std::to_string(choice.eligible.size()) +
+                " points of a " + std::to_string(cloud.size()) + "-point cloud");
+  }
+  const Scene scene = segment_scene(cloud, params);
+  const auto& clusters = scene.clusters.clusters;
+  const Vec3 ray = median_viewing_ray(cloud);
+  std::size_t best = clusters.size();
+  std::vector<std::size_t> members;
+  if (choice.eligible.empty()) {
+    // The largest object the median ray hits (within the clustering tolerance), else the one
+    // it passes nearest.
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      if (clusters[c].size() < params.min_fruit_points) continue;
+      const double d = ray_distance_m(scene.kept_cloud, clusters[c], ray);
+      const bool hit = d <= params.clusters.tolerance_m;
+      const bool best_hit = best_distance <= params.clusters.tolerance_m;
+      // Clusters come largest first, so the first hit is the largest one hit.
+      if ((hit && !best_hit) || (!hit && !best_hit && d < best_distance)) {
+        best = c;
+        best_distance = d;
+      }
+    }
+    if (best == clusters.size())
+      throw too_few(params, clusters.front().size(), "in the largest cluster");
+    members = clusters[best];
+  } else {
+    std::size_t best_count = 0;
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      std::size_t count = 0;
+      for (std::size_t row : clusters[c]) count += choice.eligible[scene.kept[row]] != 0;
+      if (count > best_count) {
+        best = c;
+        best_count = count;
+      }
+    }
+    if (best == clusters.size()) {
+      throw Error("segmentation: no object above the placement plane in the region (" +
+                  std::to_string(clusters.size()) + " objects elsewhere)");
+    }
+    for (std::size_t row : clusters[best]) {
+      if (!choice.only_eligible_points || choice.eligible[scene.kept[row]] != 0) {
+        members.push_back(row);
+      }
+    }
+    if (members.size() < params.min_fruit_points) {
+      throw too_few(params, members.size(), "of the object in the region");
+    }
+  }
+  SegmentResult result = extract_object(cloud, scene, params, best, members);
+  result.fruit_ray_distance_m = ray_distance_m(scene.kept_cloud, members, ray);
+  return result;
+}
+
+std::vector<SegmentResult> segment_objects(const PointCloud& cloud, const SegmentParams& params) {
+  const Scene scene = segment_scene(cloud, params);
+  const auto& clusters = scene.clusters.clusters;
+  const Vec3 ray = median_viewing_ray(cloud);
+  std::vector<SegmentResult> objects;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    if (clusters[c].size() < params.min_fruit_points) break;  // largest first
+    objects.push_back(extract_object(cloud, scene, params, c, clusters[c]));
+    objects.back().fruit_ray_distance_m = ray_distance_m(scene.kept_cloud, clusters[c], ray);
+  }
+  if (objects.empty()) throw too_few(params, clusters.front().size(), "in the largest cluster");
+  return objects;
 }
 
 }  // namespace fruitmesh

@@ -1,12 +1,8 @@
 #pragma once
 /// \file
-/// Depth images: a 16-bit PNG plus an intrinsics JSON, the RealSense/Open3D convention.
-///
-/// The JSON holds `fx, fy, cx, cy` (pixels) and `depth_scale`, and may hold `width, height`
-/// (checked against the image). `depth_scale` is read as Open3D does, units per metre (1000
-/// for millimetre depth), when it is 1 or more, and as RealSense does, metres per unit (0.001),
-/// when it is below 1: no depth camera has a unit of a metre or more, so the two never clash.
-/// A zero pixel means "no depth" and gives no point.
+/// Depth images: a 16-bit PNG plus intrinsics (fruitmesh/core/intrinsics.hpp: fruitmesh's,
+/// Open3D's, RealSense's and ROS's files), and the images that come aligned with one: colour
+/// and instance labels. A zero pixel means "no depth" and gives no point.
 
 #include <cstdint>
 #include <filesystem>
@@ -14,18 +10,10 @@
 #include <string_view>
 #include <vector>
 
+#include "fruitmesh/core/intrinsics.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 
 namespace fruitmesh {
-
-/// Pinhole intrinsics of a depth image.
-struct Intrinsics {
-  int width = 0;                   ///< pixels; 0 = not stated
-  int height = 0;                  ///< pixels; 0 = not stated
-  double fx = 0, fy = 0;           ///< focal lengths, pixels
-  double cx = 0, cy = 0;           ///< principal point, pixels
-  double metres_per_unit = 0.001;  ///< depth value 1 is this many metres
-};
 
 /// A 16-bit depth image, row-major, with its intrinsics.
 struct DepthImage {
@@ -33,21 +21,45 @@ struct DepthImage {
   std::vector<std::uint16_t> pixels;  ///< width * height values, 0 = no depth
 };
 
-/// Parses intrinsics JSON text; `name` is used in error messages.
-Intrinsics parse_intrinsics(std::string_view json_text, const std::string& name);
-Intrinsics read_intrinsics(const std::filesystem::path& path);
-
-/// Intrinsics JSON (fx, fy, cx, cy, width, height, depth_scale in units per metre).
-std::string format_intrinsics(const Intrinsics& intrinsics);
-
 /// Decodes a 16-bit single-channel PNG held in memory; throws Error for anything else.
 DepthImage decode_depth_png(std::string_view png_bytes, const Intrinsics& intrinsics,
                             const std::string& name);
 DepthImage read_depth_image(const std::filesystem::path& png, const std::filesystem::path& json);
 
-/// Back-projects every non-zero pixel to a point in the camera frame (x right, y down,
-/// z forward; metres), the pixel centre at integer coordinates as OpenCV and RealSense do.
+/// A depth image's points with the pixel each came from.
+struct DepthCloud {
+  PointCloud cloud;                   ///< camera frame (x right, y down, z forward), metres
+  std::vector<std::uint32_t> pixels;  ///< per point, its pixel v * width + u
+};
+
+/// Back-projects every non-zero pixel to a point in the camera frame, the pixel centre at
+/// integer coordinates as OpenCV and RealSense do; a distorted lens's pixels are undistorted
+/// first (undistort_normalized). Points are in pixel order.
+DepthCloud depth_to_cloud_with_pixels(const DepthImage& depth);
 PointCloud depth_to_cloud(const DepthImage& depth);
+
+/// An 8-bit RGB image aligned with a depth image (the same pixel grid), row-major.
+struct ColorImage {
+  int width = 0, height = 0;
+  std::vector<Rgb8> pixels;
+};
+/// Decodes a PNG of any colour type as RGB (png.hpp's kRgb8), at most `max_side` pixels a
+/// side; Error for anything else.
+ColorImage decode_color_png(std::string_view png_bytes, const std::string& name, int max_side);
+/// The same from a file, at most 16384 pixels a side.
+ColorImage read_color_image(const std::filesystem::path& png);
+
+/// Gives every point of `depth_cloud` the colour of its pixel. Error naming `name` when the
+/// image is not of the depth image's size.
+void attach_colors(DepthCloud& depth_cloud, const ColorImage& color, int width, int height,
+                   const std::string& name);
+
+/// An instance label image: 8- or 16-bit grey, 0 for background, each object its own value.
+struct LabelImage {
+  int width = 0, height = 0;
+  std::vector<std::uint16_t> labels;
+};
+LabelImage read_label_image(const std::filesystem::path& png);
 
 /// Writes the PNG and its intrinsics JSON, both atomically.
 void write_depth_image(const std::filesystem::path& png, const std::filesystem::path& json,

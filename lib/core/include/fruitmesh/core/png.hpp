@@ -31,6 +31,9 @@ enum class PngLayout {
   /// widened, grey copied to R, G and B, alpha and tRNS transparency dropped (not composited
   /// over a background), 16-bit samples keep their high byte. No gamma correction.
   kRgb8,
+  /// The file must be grey, 8 or 16 bits (an instance label image as detectors write it);
+  /// gives 1 channel at the file's own bit depth, values unchanged.
+  kGreyLabels,
 };
 
 /// How encode_png compresses. The pixels decoded back never depend on it.

@@ -4,6 +4,7 @@
 /// statistical outlier removal, and Euclidean clustering to pick the fruit.
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "fruitmesh/core/point_cloud.hpp"
@@ -36,6 +37,17 @@ struct SegmentParams {
                                       ///< and the hull need a populated surface
 };
 
+/// Which object of the scene is the fruit, when the user framed it.
+struct ObjectChoice {
+  /// Per input point, non-zero when it lies in the region or mask the user gave; empty when
+  /// the user gave none. The fruit is then the object with the most such points.
+  std::vector<std::uint8_t> eligible;
+  /// True for a mask (it outlines the fruit: the fruit is the chosen object's points inside
+  /// it, which separates touching neighbours), false for a region (it frames the fruit: the
+  /// whole object, parts outside the frame included).
+  bool only_eligible_points = false;
+};
+
 /// Point counts of the stage (DESIGN.md's `points` object uses input, plane, fruit).
 struct SegmentCounts {
   std::size_t input = 0;             ///< points in the input cloud
@@ -62,17 +74,29 @@ struct SegmentResult {
   SegmentCounts points;                    ///< counts at each step
   double margin_m = 0.0;                   ///< height above the plane used to cut
   std::size_t other_clusters = 0;          ///< clusters found besides the fruit
-  double fruit_axis_distance_m = 0.0;      ///< distance of the fruit centroid from the
-                                           ///< optical axis (the camera's z axis)
+  std::vector<std::size_t> other_points;   ///< their point counts, largest first
+  double fruit_ray_distance_m = 0.0;       ///< closest approach of the cloud's median viewing
+                                           ///< ray to the fruit's points (0 when it hits it)
 };
 
-/// Segments the fruit from a camera-frame cloud of one fruit (or a few) on a plane. The fruit is
-/// the cluster of at least min_fruit_points points whose centroid lies nearest the optical
-/// axis: the image centre, where the protocol of paper 000 (Sec. III) places the fruit directly
-/// below the camera. Throws Error (one line) when no plane is found ("no placement plane"),
-/// nothing above the plane survives as a cluster ("no points above the placement plane"), or
-/// no cluster has min_fruit_points points ("too few fruit points").
-SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params = {});
+/// Segments the fruit from a camera-frame cloud of one fruit or several objects on a plane.
+/// Without a choice the fruit is, of the clusters of at least min_fruit_points points, the
+/// largest that the cloud's median viewing ray passes within the clustering tolerance of (the
+/// object the camera or the crop was pointed at), or the nearest to that ray when it hits none.
+/// The median viewing ray is the per-axis median of the points' directions x/z and y/z: a crop
+/// centred on a fruit has it there, however the crop sits in the image. With a choice, the
+/// largest object by its eligible points (ObjectChoice). Throws Error (one line) when no plane
+/// is found ("no placement plane"), nothing above the plane survives as a cluster ("no points
+/// above the placement plane"), no cluster has min_fruit_points points ("too few fruit
+/// points"), or the choice selects none ("no object in the region").
+SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params = {},
+                            const ObjectChoice& choice = {});
+
+/// Every object above the plane with at least min_fruit_points points, largest first, each
+/// segmented as segment_fruit segments the fruit (its other_clusters and other_points count
+/// the rest). Throws as segment_fruit does, "too few fruit points" when no object is that big.
+std::vector<SegmentResult> segment_objects(const PointCloud& cloud,
+                                           const SegmentParams& params = {});
 
 /// The points of `cloud` at `indices`, with their normals and colours when present.
 /// Throws Error if an index is out of range.

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/weight/calibration.hpp"
 #include "fruitmesh/weight/models.hpp"
 
 namespace fruitmesh {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "fruitmesh/weight/features.hpp"
+#include "fruitmesh/pipeline/features.hpp"
 
 namespace fruitmesh {
 

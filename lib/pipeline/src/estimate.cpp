@@ -1,4 +1,4 @@
-#include "fruitmesh/weight/estimate.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
 
 #include <chrono>
 #include <utility>
@@ -108,11 +108,14 @@ bool uses_mirror_completion(VolumeMethod method) {
   }
 }
 
-EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params) {
+namespace {
+
+/// The chain after segmentation: smoothing, frame, completion, surface, measures.
+EstimateResult estimate_segmented(const SegmentResult& segment, const EstimateParams& params,
+                                  std::vector<std::pair<std::string, double>> prior_timings) {
   EstimateResult result;
+  result.timings_ms = std::move(prior_timings);
   auto& timings = result.timings_ms;
-  const SegmentResult segment =
-      timed(timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment); });
   PointCloud fruit = segment.fruit;  // smoothing moves the points, keeping colours and normals
   if (params.smoothing_k > 0) {
     // The segmentation's planes serve when they span the smoothing's neighbourhoods, else its
@@ -174,6 +177,9 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   result.aabb_max = frame.aabb_max;
   result.points = segment.points;
   result.other_clusters = segment.other_clusters;
+  result.other_points = segment.other_points;
+  result.fruit_indices = segment.fruit_indices;
+  result.centroid_camera = frame.origin_camera;
 
   FruitFeatures& f = result.features;
   f.volume_cm3 = volume_m3 * kCubicMetresToCm3;
@@ -186,6 +192,40 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   f.shape = timed(timings, "features",
                   [&] { return shape_descriptors(frame.cloud, frame.z_plane_m, f.depth_m); });
   return result;
+}
+
+}  // namespace
+
+EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params,
+                              const ObjectChoice& choice) {
+  std::vector<std::pair<std::string, double>> timings;
+  const SegmentResult segment = timed(
+      timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment, choice); });
+  return estimate_segmented(segment, params, std::move(timings));
+}
+
+SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimateParams& params) {
+  SceneEstimate scene;
+  const std::vector<SegmentResult> segments = timed(
+      scene.timings_ms, "segment", [&] { return segment_objects(camera_cloud, params.segment); });
+  for (const SegmentResult& segment : segments) {
+    ObjectEstimate object;
+    try {
+      object.result = estimate_segmented(segment, params, {});
+      object.ok = true;
+    } catch (const Error& e) {
+      // One object the chain cannot close (a sliver at the image border, a flat box lid) is
+      // that object's error, not the frame's.
+      object.error = e.what();
+      object.result.points = segment.points;
+      object.result.fruit_indices = segment.fruit_indices;
+      Vec3 centroid = Vec3::Zero();
+      for (const Vec3& p : segment.fruit.points) centroid += p;
+      object.result.centroid_camera = centroid / static_cast<double>(segment.fruit.size());
+    }
+    scene.objects.push_back(std::move(object));
+  }
+  return scene;
 }
 
 }  // namespace fruitmesh

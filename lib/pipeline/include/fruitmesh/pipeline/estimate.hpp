@@ -12,10 +12,10 @@
 #include "fruitmesh/core/mesh.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 #include "fruitmesh/frame/fruit_frame.hpp"
+#include "fruitmesh/pipeline/features.hpp"
 #include "fruitmesh/reconstruct/convex_hull.hpp"
 #include "fruitmesh/reconstruct/surface.hpp"
 #include "fruitmesh/segment/segment.hpp"
-#include "fruitmesh/weight/features.hpp"
 
 namespace fruitmesh {
 
@@ -78,8 +78,11 @@ struct EstimateResult {
   double z_plane_m = 0;          ///< the plane's z in the fruit frame (> 0)
   Vec3 aabb_min = Vec3::Zero();  ///< observed cloud's AABB in the fruit frame, metres
   Vec3 aabb_max = Vec3::Zero();
-  SegmentCounts points;  ///< input, plane, fruit point counts
-  std::size_t other_clusters = 0;
+  SegmentCounts points;                    ///< input, plane, fruit point counts
+  std::size_t other_clusters = 0;          ///< objects above the table besides the fruit
+  std::vector<std::size_t> other_points;   ///< their point counts, largest first
+  std::vector<std::size_t> fruit_indices;  ///< the fruit's points' indices in the input cloud
+  Vec3 centroid_camera = Vec3::Zero();     ///< the fruit cloud's centroid, camera frame
   int completion_iterations = 0;  ///< bisection steps of the mirror completion (0 for hull)
   bool completion_converged = true;
   /// The completion's mirror plane: "paper" (eq. 9), "rim" (a standing fruit), or "none" (hull).
@@ -87,10 +90,29 @@ struct EstimateResult {
   std::vector<std::pair<std::string, double>> timings_ms;  ///< stage name -> milliseconds
 };
 
-/// Runs the chain on one cloud (camera frame, metres). Throws Error for input the stages
-/// refuse (no plane, nothing above it, too few fruit points, a degenerate hull) and, for the
-/// strategies other than the hull, with the strategy's failure reason when it made no closed
-/// surface.
-EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params = {});
+/// Runs the chain on one cloud (camera frame, metres); the fruit is the object segment_fruit
+/// picks (the largest on the cloud's median viewing ray, or the one `choice` frames). Throws
+/// Error for input the stages refuse (no plane, nothing above it, too few fruit points, a
+/// region holding no object, a degenerate hull) and, for the strategies other than the hull,
+/// with the strategy's failure reason when it made no closed surface.
+EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params = {},
+                              const ObjectChoice& choice = {});
+
+/// One object of a scene: its estimate, or why the chain could not close it (then `result`
+/// holds only its point counts, indices and centroid).
+struct ObjectEstimate {
+  bool ok = false;
+  std::string error;
+  EstimateResult result;
+};
+
+/// Every object above the table (segment_objects: at least min_fruit_points points, largest
+/// first), each through the rest of the chain. Throws Error as segment_objects does; an object
+/// the later stages refuse is an entry with its error.
+struct SceneEstimate {
+  std::vector<ObjectEstimate> objects;
+  std::vector<std::pair<std::string, double>> timings_ms;  ///< the shared segmentation
+};
+SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimateParams& params = {});
 
 }  // namespace fruitmesh

@@ -7,13 +7,13 @@
 #include <numbers>
 #include <string>
 
+#include "fruitmesh/pipeline/estimate.hpp"
 #include "fruitmesh/rig/camera.hpp"
 #include "fruitmesh/rig/noise.hpp"
 #include "fruitmesh/rig/render.hpp"
 #include "fruitmesh/rig/scene.hpp"
 #include "fruitmesh/rig/synthetic.hpp"
 #include "fruitmesh/rig/view_output.hpp"
-#include "fruitmesh/weight/estimate.hpp"
 
 namespace fruitmesh {
 namespace {

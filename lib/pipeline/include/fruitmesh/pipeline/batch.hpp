@@ -10,13 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "fruitmesh/weight/dataset.hpp"
-#include "fruitmesh/weight/estimate.hpp"
+#include "fruitmesh/core/dataset.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
 
 namespace fruitmesh {
 
-/// Loads one view: a cloud file, or a 16-bit depth PNG whose intrinsics JSON sits beside it
-/// with the same stem (view.png -> view.json).
+/// Loads one view: a cloud file, or a 16-bit depth PNG whose intrinsics (any format of
+/// fruitmesh/core/intrinsics.hpp) sit beside it with the same stem: view.json, else view.yaml
+/// or view.yml.
 PointCloud load_view(const std::filesystem::path& file);
 
 struct SampleOutcome {
@@ -39,17 +40,8 @@ std::vector<SampleOutcome> run_batch(
 
 /// The results table: the manifest's columns, then DESIGN.md's
 /// volume_cm3_est,depth_m,aabb_x_m,aabb_y_m,aabb_z_m,z_plane_m,watertight,status,error,ms,
-/// then fruit_height_m and shape (the rf descriptors joined by ';'), which `calibrate` needs.
+/// then fruit_height_m and shape (the rf descriptors joined by ';'), which `calibrate` needs
+/// (fruitmesh/weight/calibration.hpp reads it back).
 CsvTable batch_results_table(const Manifest& manifest, const std::vector<SampleOutcome>& outcomes);
-
-/// The rows of a results table with status ok: their features and true masses. Error naming
-/// the row when a needed column is missing or not a number.
-struct CalibrationSet {
-  std::vector<FruitFeatures> features;
-  std::vector<double> mass_g;
-  std::vector<std::string> fruit_ids;  ///< empty strings when the table has no fruit_id
-  std::size_t skipped_errors = 0;      ///< rows with status error, left out
-};
-CalibrationSet calibration_set_from_results(const CsvTable& results, const std::string& name);
 
 }  // namespace fruitmesh

@@ -8,7 +8,7 @@
 #include "analytic_scan.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
-#include "fruitmesh/weight/estimate.hpp"
+#include "fruitmesh/pipeline/estimate.hpp"
 
 namespace fruitmesh {
 namespace {

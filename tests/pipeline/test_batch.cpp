@@ -6,7 +6,8 @@
 #include "analytic_scan.hpp"
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/depth_image.hpp"
-#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/pipeline/batch.hpp"
+#include "fruitmesh/weight/calibration.hpp"
 #include "test_support.hpp"
 
 namespace fruitmesh {
@@ -43,7 +44,7 @@ TEST(Batch, AFailedSampleIsARowAndTheRunGoesOn) {
 TEST(Batch, DepthPngViewsLoadWithTheirSidecarIntrinsics) {
   test::TempDir dir;
   DepthImage depth;
-  depth.intrinsics = {4, 2, 500, 500, 1.5, 0.5, 0.001};
+  depth.intrinsics = test::pinhole(4, 2, 500, 500, 1.5, 0.5, 0.001);
   depth.pixels = {350, 351, 0, 352, 340, 341, 342, 0};
   write_depth_image(dir / "view.png", dir / "view.json", depth);
   const PointCloud loaded = load_view(dir / "view.png");

@@ -1,4 +1,4 @@
-#include "fruitmesh/weight/batch.hpp"
+#include "fruitmesh/pipeline/batch.hpp"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <mutex>
-#include <sstream>
 
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/depth_image.hpp"
@@ -42,9 +41,14 @@ SampleOutcome run_sample(const std::filesystem::path& file, const EstimateParams
 
 PointCloud load_view(const std::filesystem::path& file) {
   if (lowercase_extension(file) == "png") {
-    std::filesystem::path json = file;
-    json.replace_extension(".json");
-    return depth_to_cloud(read_depth_image(file, json));
+    // The sidecar in any format parse_intrinsics reads: view.json, else view.yaml or .yml.
+    std::filesystem::path sidecar = file;
+    for (const char* extension : {".json", ".yaml", ".yml"}) {
+      sidecar.replace_extension(extension);
+      if (std::filesystem::exists(sidecar)) break;
+    }
+    if (!std::filesystem::exists(sidecar)) sidecar.replace_extension(".json");  // names it
+    return depth_to_cloud(read_depth_image(file, sidecar));
   }
   return read_cloud(file).cloud;
 }
@@ -101,42 +105,6 @@ CsvTable batch_results_table(const Manifest& manifest, const std::vector<SampleO
     table.rows.push_back(std::move(row));
   }
   return table;
-}
-
-CalibrationSet calibration_set_from_results(const CsvTable& results, const std::string& name) {
-  const auto need = [&](const char* column) {
-    const int c = results.column(column);
-    if (c < 0) throw Error(name + ": results lack the '" + std::string(column) + "' column");
-    return c;
-  };
-  const int status = need("status"), mass = need("mass_g"), volume = need("volume_cm3_est"),
-            depth = need("depth_m"), ax = need("aabb_x_m"), ay = need("aabb_y_m"),
-            az = need("aabb_z_m"), height = need("fruit_height_m"), shape = need("shape");
-  const int fruit = results.column("fruit_id");
-  CalibrationSet set;
-  for (std::size_t r = 0; r < results.rows.size(); ++r) {
-    const auto& row = results.rows[r];
-    if (row[status] != "ok") {
-      ++set.skipped_errors;
-      continue;
-    }
-    const std::string where = name + ": row " + std::to_string(r + 1);
-    FruitFeatures f;
-    f.volume_cm3 = parse_number_field(row[volume], where + " volume_cm3_est");
-    f.depth_m = parse_number_field(row[depth], where + " depth_m");
-    f.aabb_x_m = parse_number_field(row[ax], where + " aabb_x_m");
-    f.aabb_y_m = parse_number_field(row[ay], where + " aabb_y_m");
-    f.aabb_z_m = parse_number_field(row[az], where + " aabb_z_m");
-    f.height_m = parse_number_field(row[height], where + " fruit_height_m");
-    std::stringstream values(row[shape]);
-    for (std::string v; std::getline(values, v, ';');)
-      f.shape.push_back(parse_number_field(v, where + " shape"));
-    set.features.push_back(std::move(f));
-    set.mass_g.push_back(parse_number_field(row[mass], where + " mass_g"));
-    set.fruit_ids.push_back(fruit >= 0 ? row[fruit] : std::string());
-  }
-  if (set.features.empty()) throw Error(name + ": no sample with status ok");
-  return set;
 }
 
 }  // namespace fruitmesh

@@ -1,4 +1,4 @@
-#include "fruitmesh/weight/dataset.hpp"
+#include "fruitmesh/core/dataset.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "fruitmesh/weight/features.hpp"
+#include "fruitmesh/pipeline/features.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
