@@ -26,6 +26,11 @@ void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
       ->check(CLI::Range(1.0, 90.0));
   command.add_option("--smoothing-k", o.smoothing_k,
                      "Smooth fruit points onto the plane of k neighbours (default 20; 0 off)");
+  command
+      .add_option("--support", o.support,
+                  "What the fruit rests on: auto (a table when a plane is found, default), "
+                  "table, or none (hanging fruit, segmented crops)")
+      ->check(CLI::IsMember({"auto", "table", "none"}));
 }
 
 EstimateParams estimate_params(const PipelineOptions& o) {
@@ -34,6 +39,7 @@ EstimateParams estimate_params(const PipelineOptions& o) {
   params.segment.outliers.alpha = o.sor_alpha;
   params.segment.veil.max_incidence_deg = o.veil_deg;
   params.smoothing_k = o.smoothing_k;
+  params.segment.support = support_from_name(o.support);
   return params;
 }
 

@@ -37,9 +37,10 @@ struct PipelineOptions {
   double sor_alpha = EstimateParams{}.segment.outliers.alpha;
   double veil_deg = EstimateParams{}.segment.veil.max_incidence_deg;
   std::size_t smoothing_k = EstimateParams{}.smoothing_k;
+  std::string support = "auto";
 };
 
-/// Declares --method, --sor-alpha, --veil-deg and --smoothing-k on a subcommand.
+/// Declares --method, --sor-alpha, --veil-deg, --smoothing-k and --support on a subcommand.
 void add_pipeline_options(CLI::App& command, PipelineOptions& options);
 
 /// The library parameters the options ask for; Error for an unknown method.

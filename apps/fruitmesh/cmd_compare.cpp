@@ -13,18 +13,19 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "fruitmesh/core/dataset.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/pipeline/batch.hpp"
-#include "fruitmesh/core/dataset.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
 
 namespace fruitmesh::cli {
 namespace {
 
 struct CompareOptions {
+  std::string support = "auto";
   std::string input;
   std::vector<std::string> methods;
   std::string truth_mesh;
@@ -72,6 +73,7 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
   for (const VolumeMethod method : chosen_methods(o)) {
     EstimateParams params;
     params.method = method;
+    params.segment.support = support_from_name(o.support);
     Stopwatch clock;
     Json row;
     row["method"] = volume_method_name(method);
@@ -146,6 +148,7 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
   for (const VolumeMethod method : chosen_methods(o)) {
     BatchParams params;
     params.estimate.method = method;
+    params.estimate.segment.support = support_from_name(o.support);
     params.jobs = o.jobs;
     const std::vector<SampleOutcome> outcomes = run_batch(files, params);
     std::vector<double> errors, ms;
@@ -236,6 +239,10 @@ void register_compare(CLI::App& root) {
   cmd->add_option("--truth-mesh", o->truth_mesh, "Closed mesh whose volume is the truth");
   cmd->add_option("--jobs", o->jobs, "Worker threads on a manifest (default 1)")
       ->check(CLI::Range(1, 256));
+  cmd->add_option(
+         "--support", o->support,
+         "What the fruit rests on: auto (a table when a plane is found, default), table, or none")
+      ->check(CLI::IsMember({"auto", "table", "none"}));
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
   cmd->callback([o] { run_compare(*o); });
 }

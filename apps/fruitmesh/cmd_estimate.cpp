@@ -158,7 +158,8 @@ Json fruit_json(const EstimateOptions& o, const EstimateResult& result,
   j["volume_cm3"] = result.features.volume_cm3;
   j["weight_g"] = weight_g ? Json(*weight_g) : Json(nullptr);
   j["depth_m"] = result.features.depth_m;
-  j["z_plane_m"] = result.z_plane_m;
+  j["support"] = result.on_table ? "table" : "none";
+  j["z_plane_m"] = result.on_table ? Json(result.z_plane_m) : Json(nullptr);
   j["aabb_m"] = {{"min", vec_json(result.aabb_min)}, {"max", vec_json(result.aabb_max)}};
   j["watertight"] = result.watertight;
   j["method"] = o.pipeline.method;
@@ -294,8 +295,14 @@ void run_estimate(const EstimateOptions& o) {
     } else {
       std::printf(", weight n/a (no --model)\n");
     }
-    std::printf("  depth %.4f m, plane at z = %.4f m, box %.1f x %.1f x %.1f mm\n", f.depth_m,
-                result.z_plane_m, f.aabb_x_m * 1e3, f.aabb_y_m * 1e3, f.aabb_z_m * 1e3);
+    std::printf("  depth %.4f m, ", f.depth_m);
+    if (result.on_table) {
+      std::printf("plane at z = %.4f m", result.z_plane_m);
+    } else {
+      std::printf("no table");
+    }
+    std::printf(", box %.1f x %.1f x %.1f mm\n", f.aabb_x_m * 1e3, f.aabb_y_m * 1e3,
+                f.aabb_z_m * 1e3);
     std::printf("  points: %zu input, %zu plane, %zu fruit; watertight %s; %.1f ms\n",
                 result.points.input, result.points.plane, result.points.fruit,
                 yes_no(result.watertight), total.elapsed_ms());

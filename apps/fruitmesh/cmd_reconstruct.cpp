@@ -21,6 +21,7 @@ struct ReconstructOptions {
   std::string method = "hull";
   std::string complete = "mirror";
   bool complete_given = false;
+  std::string support = "auto";
   std::string out;
   bool json = false;
 };
@@ -37,6 +38,7 @@ void run_reconstruct(const ReconstructOptions& o) {
   EstimateParams params;
   const std::string name = complete == "mirror" ? "mirror-" + o.method : o.method;
   params.method = volume_method_from_name(name);
+  params.segment.support = support_from_name(o.support);
   mesh_format_from_path(o.out);  // refuse a bad extension before the work
 
   Stopwatch total;
@@ -68,6 +70,7 @@ void run_reconstruct(const ReconstructOptions& o) {
                  {"plane", result.points.plane},
                  {"fruit", result.points.fruit}};
   j["completion_plane"] = result.completion_plane;
+  j["support"] = result.on_table ? "table" : "none";
   j["out"] = o.out;
   Json timings;
   for (const auto& [stage, stage_ms] : result.timings_ms) timings[stage] = stage_ms;
@@ -96,6 +99,10 @@ void register_reconstruct(CLI::App& root) {
           ->check(CLI::IsMember({"mirror", "none"}));
   cmd->add_option("--out", o->out, "Mesh to write (.ply .obj .off .stl; camera frame, metres)")
       ->required();
+  cmd->add_option(
+         "--support", o->support,
+         "What the fruit rests on: auto (a table when a plane is found, default), table, or none")
+      ->check(CLI::IsMember({"auto", "table", "none"}));
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
   cmd->callback([o, complete] {
     o->complete_given = complete->count() > 0;

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -307,6 +308,56 @@ TEST(CliEstimateFrame, AllMeasuresEveryObjectAndARegionPicksOne) {
   ASSERT_EQ(one.exit_code, 0) << one.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(one.out)["volume_cm3"].get<double>(),
                    strawberry["volume_cm3"].get<double>());
+}
+
+/// A sphere hanging in front of the camera with nothing behind it: the exact cap a 640x480
+/// camera (f = 475 px) sees, as an XYZ cloud.
+std::string hanging_sphere_xyz(const Vec3& centre, double r) {
+  std::string text;
+  char line[96];
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      const Vec3 d = Vec3((u - 319.5) / 475, (v - 239.5) / 475, 1.0).normalized();
+      const double b = d.dot(centre), disc = b * b - centre.squaredNorm() + r * r;
+      if (disc < 0) continue;
+      const Vec3 p = (b - std::sqrt(disc)) * d;
+      std::snprintf(line, sizeof line, "%.9f %.9f %.9f\n", p.x(), p.y(), p.z());
+      text += line;
+    }
+  }
+  return text;
+}
+
+TEST(CliEstimate, AFruitWithNoTableIsCompletedAboutItsSilhouette) {
+  test::TempDir dir;
+  constexpr double r = 0.018;
+  test::write_text(dir / "hanging.xyz", hanging_sphere_xyz(Vec3(0.01, -0.005, 0.3), r));
+  const double truth = 4.0 / 3.0 * std::numbers::pi * r * r * r * 1e6;
+  // The default chain on an exact cap: thinning (0.5%) and the outlier filter, which on
+  // noise-free data takes the one-pixel rim ring (docs/pipeline.md, section 3), shrink it:
+  // measured -2.6%; the library's analytic test without them holds 2%.
+  constexpr double kNoTableRelTol = 0.04;
+  for (const char* support : {"", " --support none"}) {
+    const auto r_json =
+        run_command("estimate " + quoted(dir / "hanging.xyz") + support + " --json");
+    ASSERT_EQ(r_json.exit_code, 0) << r_json.err;
+    const auto j = nlohmann::json::parse(r_json.out);
+    EXPECT_EQ(j["support"], "none") << support;
+    EXPECT_TRUE(j["z_plane_m"].is_null());
+    EXPECT_EQ(j["completion"]["plane"], "silhouette");
+    EXPECT_NEAR(j["volume_cm3"].get<double>(), truth, kNoTableRelTol * truth) << support;
+  }
+  expect_one_line_error(run_command("estimate " + quoted(dir / "hanging.xyz") + " --support table"),
+                        "table");
+  expect_one_line_error(
+      run_command("estimate " + quoted(dir / "hanging.xyz") + " --method heightfield"),
+      "heightfield");
+  expect_one_line_error(run_command("estimate " + quoted(dir / "hanging.xyz") + " --support air"),
+                        "bad support");
+  const auto rec = run_command("reconstruct " + quoted(dir / "hanging.xyz") +
+                               " --support none --json --out " + quoted(dir / "h.ply"));
+  ASSERT_EQ(rec.exit_code, 0) << rec.err;
+  EXPECT_NEAR(closed_mesh_volume_cm3(dir / "h.ply"), truth, kNoTableRelTol * truth);
 }
 
 TEST(CliEstimateFrame, BadRegionsMasksAndLabelsExitTwoAndWriteNothing) {

@@ -190,6 +190,44 @@ TEST(RimPlane, FindsTheEquatorBelowAGrazingCutSphereCap) {
   RecordProperty("widest_ring_error_mm", std::to_string(rim.widest_z_at_origin() * 1e3));
 }
 
+// With no table the widest ring is found by a conic fitted to each sector's meridian: on a
+// sphere every meridian is a circle about the centre, so the fit is exact even on a cap cut
+// well above the equator.
+TEST(SilhouetteWidest, FindsASpheresEquatorBelowAGrazingCut) {
+  constexpr double r = 0.015, kCutDeg = 78.0;
+  const PointCloud cap = sphere_cap(r, kCutDeg, 156, 180);
+  constexpr double kExactTol_m = 1e-9;  // normal equations of a 3-unknown fit on exact samples
+  EXPECT_NEAR(silhouette_widest_z(cap), 0.0, kExactTol_m);
+  const MirrorResult m = silhouette_mirror_complete(cap);
+  EXPECT_EQ(m.plane, MirrorPlane::kSilhouette);
+  EXPECT_EQ(m.completed.size(), 2 * cap.size());
+  for (std::size_t i = m.original_points; i < m.completed.size(); ++i) {
+    EXPECT_NEAR(m.completed.points[i].norm(), r, kExactTol_m);  // the images lie on the sphere
+  }
+}
+
+// An ellipsoid with an axis along the view has meridians that are ellipses centred level with
+// its centre, which the fit's conic is: exact on a cap cut a fifth of the depth semi-axis above
+// the equator, oblate or prolate.
+TEST(SilhouetteWidest, AnEllipsoidsCutCapMirrorsAboutItsCentre) {
+  for (const Vec3& semi : {Vec3(0.02, 0.014, 0.011), Vec3(0.015, 0.015, 0.02)}) {
+    Vec3 centre;
+    PointCloud half = upper_half(semi, 48, 96, centre);
+    std::erase_if(half.points, [&](const Vec3& p) { return p.z() > centre.z() - 0.2 * semi.z(); });
+    const double error_m = silhouette_widest_z(half) - centre.z();
+    constexpr double kExactTol_m = 1e-9;  // as for the sphere
+    EXPECT_NEAR(error_m, 0.0, kExactTol_m) << semi.transpose();
+  }
+}
+
+TEST(SilhouetteWidest, RefusesTooLittleRimAndBadParameters) {
+  PointCloud line;
+  for (int i = 0; i < 50; ++i) line.points.emplace_back(0.001 * i, 0.0, 0.0001 * i);
+  EXPECT_THROW(silhouette_widest_z(line), Error);  // one sector holds every point
+  EXPECT_THROW(silhouette_widest_z(sphere_cap(0.015, 78.0, 20, 36), {.sectors = 2}), Error);
+  EXPECT_THROW(silhouette_widest_z(sphere_cap(0.015, 78.0, 20, 36), {.band_fraction = 0}), Error);
+}
+
 TEST(RimPlane, ProfileThatKeepsNarrowingDownwardHasNoDrop) {
   // A cone, tip up, seen down to its base ring: every point above the rim is narrower by a
   // linear amount (beta = 0), so nothing says the profile widens below the rim.

@@ -3,12 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
+#include <string>
 
 #include "analytic_scan.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
+#include "segment/synthetic_scene.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -21,6 +24,10 @@ double ellipsoid_volume_cm3(const Vec3& axes) {
 // equator (the camera is at a finite distance), and the hull of the sampled points is
 // inscribed: both bias the volume low, by 0.4-1.9% measured at 0.25-0.45 m.
 constexpr double kCompletionRelTol = 0.02;
+// Without a table the mirror plane is the widest ring found by the meridian circles
+// (silhouette_widest_z): exact on a sphere, so the same inscribed-hull and perspective bias
+// as on the table remains: measured -0.5 to -1.2% at 0.25-0.45 m, bound as there at 2%.
+constexpr double kNoTableRelTol = 0.02;
 
 /// The default chain tuned for perfect data, as these tests are about completion. Outlier
 /// removal at 4 sigma: on a noise-free scan the lowest visible ring is a one-dimensional curve
@@ -39,11 +46,17 @@ EstimateParams noise_free_params() {
   return params;
 }
 
+/// A 16 mm sphere on a table `table_z` from the camera.
+test::AnalyticScene sphere_scene(double table_z) {
+  test::AnalyticScene scene;
+  scene.table_z_m = table_z;
+  scene.semi_axes_m = Vec3(0.016, 0.016, 0.016);
+  return scene;
+}
+
 TEST(Estimate, SphereRestingOnTheTableCompletesToItsVolume) {
   for (double table_z : {0.25, 0.35, 0.45}) {
-    test::AnalyticScene scene;
-    scene.table_z_m = table_z;
-    scene.semi_axes_m = Vec3(0.016, 0.016, 0.016);
+    const test::AnalyticScene scene = sphere_scene(table_z);
     const EstimateResult r = estimate_fruit(test::analytic_scan(scene), noise_free_params());
     const double truth = ellipsoid_volume_cm3(scene.semi_axes_m);
     EXPECT_NEAR(r.features.volume_cm3, truth, kCompletionRelTol * truth) << "table at " << table_z;
@@ -56,6 +69,81 @@ TEST(Estimate, SphereRestingOnTheTableCompletesToItsVolume) {
     EXPECT_GT(r.z_plane_m, 0.0);
     EXPECT_LT(r.z_plane_m, 2 * 0.016);
   }
+}
+
+/// The scan with its table taken away: a fruit hanging in front of the camera.
+PointCloud without_table(const test::AnalyticScene& scene) {
+  PointCloud cloud = test::analytic_scan(scene);
+  PointCloud fruit;
+  for (const Vec3& p : cloud.points) {
+    if (p.z() < scene.table_z_m - 1e-9) fruit.points.push_back(p);  // table points: z = table_z
+  }
+  return fruit;
+}
+
+TEST(Estimate, ASphereWithNoTableCompletesAboutItsSilhouette) {
+  for (double table_z : {0.25, 0.35, 0.45}) {
+    const test::AnalyticScene scene = sphere_scene(table_z);
+    const PointCloud hanging = without_table(scene);
+    const double truth = ellipsoid_volume_cm3(scene.semi_axes_m);
+    for (Support support : {Support::kAuto, Support::kNone}) {
+      EstimateParams params = noise_free_params();
+      params.segment.support = support;
+      const EstimateResult r = estimate_fruit(hanging, params);
+      EXPECT_FALSE(r.on_table);
+      EXPECT_TRUE(std::isnan(r.z_plane_m));
+      EXPECT_EQ(r.completion_plane, "silhouette");
+      EXPECT_TRUE(r.watertight);
+      RecordProperty("no_table_error_at_" + std::to_string(static_cast<int>(table_z * 100)) + "cm",
+                     std::to_string(r.features.volume_cm3 / truth - 1));
+      EXPECT_NEAR(r.features.volume_cm3, truth, kNoTableRelTol * truth) << "at " << table_z;
+    }
+    EstimateParams table_only = noise_free_params();
+    table_only.segment.support = Support::kTable;
+    EXPECT_THROW(estimate_fruit(hanging, table_only), Error);
+  }
+}
+
+// SR300-like noise (1.6 mm at 0.45 m), the default chain: the same sphere hanging and lying on
+// a table, ten noise seeds each. Both completions see the same visible half, but the table
+// pins the hidden side where the widest ring must be extrapolated from the noisy profile:
+// measured +3.0% mean and 3.6% sd hanging against -4.3% and 0.46% on the table
+// (docs/pipeline.md, "No table"). The bounds hold the hanging figures near what was measured.
+constexpr double kHangingMeanBound = 0.06, kHangingSdBound = 0.05;
+
+TEST(Estimate, ANoisySphereWithNoTableIsClosedAndNearItsVolume) {
+  constexpr double r = 0.016, kTableZ = 0.35;
+  const double truth = ellipsoid_volume_cm3(Vec3::Constant(r));
+  double hanging_sum = 0, hanging_sq = 0, table_sum = 0, table_sq = 0;
+  constexpr int kSeeds = 10;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    test::Scene scene;
+    scene.ellipsoids.push_back(test::sphere_on_table(r, kTableZ));
+    const double on_table =
+        estimate_fruit(test::render(scene, {}, {0.0016, static_cast<std::uint64_t>(seed)}).cloud)
+                .features.volume_cm3 /
+            truth -
+        1;
+    scene.table.reset();
+    const EstimateResult hanging =
+        estimate_fruit(test::render(scene, {}, {0.0016, static_cast<std::uint64_t>(seed)}).cloud);
+    EXPECT_FALSE(hanging.on_table);
+    EXPECT_TRUE(hanging.watertight);
+    const double e = hanging.features.volume_cm3 / truth - 1;
+    hanging_sum += e;
+    hanging_sq += e * e;
+    table_sum += on_table;
+    table_sq += on_table * on_table;
+  }
+  const double hanging_mean = hanging_sum / kSeeds, table_mean = table_sum / kSeeds;
+  const double hanging_sd = std::sqrt(hanging_sq / kSeeds - hanging_mean * hanging_mean);
+  const double table_sd = std::sqrt(table_sq / kSeeds - table_mean * table_mean);
+  RecordProperty("hanging_mean", std::to_string(hanging_mean));
+  RecordProperty("hanging_sd", std::to_string(hanging_sd));
+  RecordProperty("table_mean", std::to_string(table_mean));
+  RecordProperty("table_sd", std::to_string(table_sd));
+  EXPECT_LT(std::abs(hanging_mean), kHangingMeanBound);
+  EXPECT_LT(hanging_sd, kHangingSdBound);
 }
 
 TEST(Estimate, EllipsoidLyingOnItsSideCompletesToItsVolume) {

@@ -23,9 +23,9 @@ constexpr double kMinFruitRecall = 0.95;
 // Table points beyond +3 sigma: 0.135% for Gaussian noise; twice that allows for sampling.
 constexpr double kMaxTailShare = 0.0027;
 
-std::string error_of(const PointCloud& cloud) {
+std::string error_of(const PointCloud& cloud, const SegmentParams& params = {}) {
   try {
-    segment_fruit(cloud);
+    segment_fruit(cloud, params);
   } catch (const Error& e) {
     return e.what();
   }
@@ -191,9 +191,24 @@ TEST(SegmentFruitErrors, NoPlane) {
   test::Scene scene;
   scene.table.reset();
   scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35));
-  const std::string what = error_of(test::render(scene, {}, {kSr300NoiseAt045_m, 11}).cloud);
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 11});
+  SegmentParams table;
+  table.support = Support::kTable;
+  const std::string what = error_of(img.cloud, table);
   EXPECT_EQ(what.rfind("segmentation: no placement plane", 0), 0u) << what;
   EXPECT_EQ(what.find('\n'), std::string::npos);
+  // Without a table to insist on, the sphere is the object and every point a candidate.
+  for (Support support : {Support::kAuto, Support::kNone}) {
+    SegmentParams params;
+    params.support = support;
+    const SegmentResult r = segment_fruit(img.cloud, params);
+    EXPECT_FALSE(r.on_table);
+    EXPECT_EQ(r.points.plane, 0u);
+    EXPECT_EQ(r.points.above, img.cloud.size());
+    EXPECT_GE(static_cast<double>(r.points.fruit),
+              kMinFruitRecall * static_cast<double>(img.cloud.size()));
+  }
+  EXPECT_THROW(support_from_name("floor"), Error);
 }
 
 TEST(SegmentFruitErrors, PlaneOnly) {

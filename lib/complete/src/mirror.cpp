@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -262,6 +263,128 @@ MirrorResult horizontal_mirror_complete(const PointCloud& cloud, double z_plane_
   MirrorResult result = finish(cloud, Vec3(0.0, 0.0, z_mirror), Vec3::UnitZ());
   result.z_middle_m = z_mirror;
   result.gap_m = (2.0 * z_mirror - z_min) - z_plane_m;  // the mirrored top, zero up to rounding
+  result.converged = true;
+  return result;
+}
+
+double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& params) {
+  if (params.sectors < 3 || !(params.band_fraction > 0.0 && params.band_fraction <= 1.0) ||
+      params.min_sector_points < 3) {
+    throw Error(
+        "silhouette completion: needs at least 3 sectors, a band fraction in (0, 1] and 3 "
+        "points a sector");
+  }
+  if (cloud.size() < 3) throw Error("silhouette completion: fewer than 3 points");
+  const auto sectors = static_cast<std::size_t>(params.sectors);
+  // Each sector's rim: its outermost point's depth.
+  std::vector<double> rim_radius(sectors, -1.0), rim_z(sectors, 0.0);
+  double z_min = std::numeric_limits<double>::infinity();
+  for (const Vec3& p : cloud.points) {
+    z_min = std::min(z_min, p.z());
+    const std::size_t s = sector_of(p, params.sectors);
+    const double rho = std::hypot(p.x(), p.y());
+    if (rho > rim_radius[s]) {
+      rim_radius[s] = rho;
+      rim_z[s] = p.z();
+    }
+  }
+  std::vector<double> rims;
+  for (std::size_t s = 0; s < sectors; ++s) {
+    if (rim_radius[s] >= 0.0) rims.push_back(rim_z[s]);
+  }
+  std::nth_element(rims.begin(), rims.begin() + rims.size() / 2, rims.end());
+  const double median_rim_z = rims[rims.size() / 2];
+  const double band_top = median_rim_z - params.band_fraction * (median_rim_z - z_min);
+  // Each sector's meridian is rho^2 = c0 + c2 (z - z0)^2, an ellipse with axes along rho and
+  // z centred level with the widest ring at z0 (a circle when c2 = -1). The sectors keep
+  // their own width c0 and curvature c2 but share z0, so every band point informs the one
+  // depth that matters: for a given z0 each sector's fit is linear, and z0 minimises the
+  // summed squared residual (a scan, then golden-section refinement).
+  struct BandPoint {
+    std::size_t sector;
+    double rho2, z;
+  };
+  std::vector<BandPoint> band;
+  std::vector<std::size_t> counts(sectors, 0);
+  for (const Vec3& p : cloud.points) {
+    if (p.z() < band_top) continue;
+    const std::size_t s = sector_of(p, params.sectors);
+    band.push_back({s, p.x() * p.x() + p.y() * p.y(), p.z()});
+    ++counts[s];
+  }
+  std::size_t fitted_sectors = 0;
+  for (std::size_t n : counts) fitted_sectors += n >= params.min_sector_points;
+  if (fitted_sectors < 3) {
+    throw Error("silhouette completion: fewer than 3 sectors of the rim hold a meridian arc (" +
+                std::to_string(fitted_sectors) + ")");
+  }
+  // Residual of the per-sector linear fits rho^2 = c0 + c2 t, t = (z - z0)^2, for one z0.
+  const auto residual = [&](double z0) {
+    std::vector<std::array<double, 5>> sums(sectors, {0, 0, 0, 0, 0});  // n, t, t^2, r, r t
+    for (const BandPoint& b : band) {
+      if (counts[b.sector] < params.min_sector_points) continue;
+      const double t = (b.z - z0) * (b.z - z0);
+      auto& m = sums[b.sector];
+      m[0] += 1;
+      m[1] += t;
+      m[2] += t * t;
+      m[3] += b.rho2;
+      m[4] += b.rho2 * t;
+    }
+    double total = 0;
+    for (const BandPoint& b : band) {
+      const auto& m = sums[b.sector];
+      if (m[0] < 1) continue;
+      const double det = m[0] * m[2] - m[1] * m[1];
+      const double c2 = det > 0 ? (m[0] * m[4] - m[1] * m[3]) / det : 0.0;
+      const double c0 = (m[3] - c2 * m[1]) / m[0];
+      const double e = b.rho2 - c0 - c2 * (b.z - z0) * (b.z - z0);
+      total += e * e;
+    }
+    return total;
+  };
+  // The widest ring lies between the fruit's top and one visible depth below its rim.
+  const double depth = median_rim_z - z_min;
+  double lo = z_min, hi = median_rim_z + depth;
+  constexpr int kScanSteps = 64;  // a sixty-fourth of the range between scanned depths
+  double best_z = lo, best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= kScanSteps; ++k) {
+    const double z = lo + (hi - lo) * k / kScanSteps;
+    const double r = residual(z);
+    if (r < best) {
+      best = r;
+      best_z = z;
+    }
+  }
+  lo = best_z - (hi - z_min) / kScanSteps;
+  hi = best_z + (hi - z_min) / kScanSteps;
+  const double golden = (std::sqrt(5.0) - 1) / 2;
+  double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
+  double f1 = residual(x1), f2 = residual(x2);
+  constexpr double kDepthTolerance = 1e-12;  // [m] a thousandth of a micrometre
+  while (hi - lo > kDepthTolerance * std::max(1.0, std::abs(best_z) / 1e-3)) {
+    if (f1 < f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - golden * (hi - lo);
+      f1 = residual(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + golden * (hi - lo);
+      f2 = residual(x2);
+    }
+  }
+  return std::max(0.5 * (lo + hi), median_rim_z);
+}
+
+MirrorResult silhouette_mirror_complete(const PointCloud& cloud, const SilhouetteParams& params) {
+  const double z = silhouette_widest_z(cloud, params);
+  MirrorResult result = finish(cloud, Vec3(0.0, 0.0, z), Vec3::UnitZ());
+  result.plane = MirrorPlane::kSilhouette;
+  result.z_middle_m = z;
   result.converged = true;
   return result;
 }

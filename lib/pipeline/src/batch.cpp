@@ -4,6 +4,7 @@
 #include <tbb/task_arena.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 
@@ -15,7 +16,9 @@
 namespace fruitmesh {
 namespace {
 
+/// %.9g, and an empty field for NaN (a figure that does not exist, as z_plane_m with no table).
 std::string format_number(double value) {
+  if (std::isnan(value)) return "";
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.9g", value);
   return buffer;

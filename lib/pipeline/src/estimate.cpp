@@ -1,6 +1,7 @@
 #include "fruitmesh/pipeline/estimate.hpp"
 
 #include <chrono>
+#include <limits>
 #include <utility>
 
 #include "fruitmesh/core/error.hpp"
@@ -110,6 +111,23 @@ bool uses_mirror_completion(VolumeMethod method) {
 
 namespace {
 
+/// With nothing under the object, the frame is built on a virtual plane perpendicular to the
+/// viewing ray through the fruit's centroid, this far behind it: the fruit frame's z then runs
+/// along that ray away from the camera, as it runs toward the table otherwise, and the plane
+/// touches nothing (a metre is beyond any fruit).
+constexpr double kViewingPlaneBehindM = 1.0;
+
+Plane viewing_plane(const PointCloud& fruit) {
+  Vec3 centroid = Vec3::Zero();
+  for (const Vec3& p : fruit.points) centroid += p;
+  centroid /= static_cast<double>(fruit.size());
+  const Vec3 ray = centroid.normalized();
+  Plane plane;
+  plane.normal = -ray;  // toward the camera, as fit_plane orients a table
+  plane.d_m = ray.dot(centroid) + kViewingPlaneBehindM;
+  return plane;
+}
+
 /// The chain after segmentation: smoothing, frame, completion, surface, measures.
 EstimateResult estimate_segmented(const SegmentResult& segment, const EstimateParams& params,
                                   std::vector<std::pair<std::string, double>> prior_timings) {
@@ -130,9 +148,12 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
                  : smooth_to_local_planes(KdTree(segment.fruit.points), params.smoothing_k);
     });
   }
-  const FruitFrame frame = timed(timings, "frame", [&] {
-    return compute_fruit_frame(fruit, segment.plane.plane, params.frame);
-  });
+  if (!segment.on_table && params.method == VolumeMethod::kHeightfield) {
+    throw Error("heightfield needs a table under the fruit (support none: use mirror-hull)");
+  }
+  const Plane plane = segment.on_table ? segment.plane.plane : viewing_plane(fruit);
+  const FruitFrame frame =
+      timed(timings, "frame", [&] { return compute_fruit_frame(fruit, plane, params.frame); });
   // The surface's input in the fruit frame: the plane is z = z_plane_m, normal +z.
   FruitPoints input;
   input.table_normal = Vec3::UnitZ();
@@ -140,11 +161,17 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   const Mat3 R = frame.T_camera_fruit.topLeftCorner<3, 3>();
   input.viewpoint = -R.transpose() * frame.T_camera_fruit.topRightCorner<3, 1>();
   if (uses_mirror_completion(params.method)) {
-    const MirrorResult mirror =
-        timed(timings, "complete", [&] { return mirror_complete(frame, params.mirror); });
+    // With nothing under it, the hidden half mirrors the visible one about the silhouette
+    // rim's widest ring (docs/pipeline.md, "No table").
+    const MirrorResult mirror = timed(timings, "complete", [&] {
+      return segment.on_table ? mirror_complete(frame, params.mirror)
+                              : silhouette_mirror_complete(frame.cloud, params.silhouette);
+    });
     result.completion_iterations = mirror.iterations;
     result.completion_converged = mirror.converged;
-    result.completion_plane = mirror.plane == MirrorPlane::kRim ? "rim" : "paper";
+    result.completion_plane = !segment.on_table                   ? "silhouette"
+                              : mirror.plane == MirrorPlane::kRim ? "rim"
+                                                                  : "paper";
     input.points = mirror.completed.points;
     input.observed = mirror.original_points;
     input.mirror_normal = mirror.plane_normal;
@@ -172,7 +199,8 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
 
   result.mesh_camera = std::move(mesh);
   for (Vec3& v : result.mesh_camera.vertices) v = transform_point(frame.T_camera_fruit, v);
-  result.z_plane_m = frame.z_plane_m;
+  result.on_table = segment.on_table;
+  result.z_plane_m = segment.on_table ? frame.z_plane_m : std::numeric_limits<double>::quiet_NaN();
   result.aabb_min = frame.aabb_min;
   result.aabb_max = frame.aabb_max;
   result.points = segment.points;
@@ -188,7 +216,8 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   f.aabb_x_m = extent.x();
   f.aabb_y_m = extent.y();
   f.aabb_z_m = extent.z();
-  f.height_m = frame.z_plane_m - frame.aabb_min.z();
+  // Without a table the height is the visible depth extent (there is no plane to measure to).
+  f.height_m = segment.on_table ? frame.z_plane_m - frame.aabb_min.z() : extent.z();
   f.shape = timed(timings, "features",
                   [&] { return shape_descriptors(frame.cloud, frame.z_plane_m, f.depth_m); });
   return result;

@@ -11,6 +11,13 @@
 
 namespace fruitmesh {
 
+Support support_from_name(const std::string& name) {
+  if (name == "auto") return Support::kAuto;
+  if (name == "table") return Support::kTable;
+  if (name == "none") return Support::kNone;
+  throw Error("unknown support '" + name + "' (expected auto, table or none)");
+}
+
 PointCloud select_points(const PointCloud& cloud, const std::vector<std::size_t>& indices) {
   cloud.check_consistent();
   PointCloud out;
@@ -117,20 +124,31 @@ Scene segment_scene(const PointCloud& cloud, const SegmentParams& params) {
   Scene scene;
   SegmentResult& result = scene.shared;
   result.points.input = cloud.size();
-  try {
-    result.plane = fit_plane(cloud, params.plane);
-  } catch (const Error& e) {
-    throw Error(std::string("segmentation: no placement plane (") + e.what() + ")");
+  result.on_table = params.support != Support::kNone;
+  if (result.on_table) {
+    try {
+      result.plane = fit_plane(cloud, params.plane);
+    } catch (const Error& e) {
+      if (params.support == Support::kTable) {
+        throw Error(std::string("segmentation: no placement plane (") + e.what() + ")");
+      }
+      result.on_table = false;  // auto: nothing carries the object
+    }
   }
   result.points.plane = result.plane.inliers.size();
 
-  // The fruit side is the camera side: the plane normal points to the camera (d > 0).
-  result.margin_m = std::max(params.margin_sigma * result.plane.sigma_m, params.margin_floor_m);
   std::vector<std::size_t>& above = scene.above;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (result.plane.plane.signed_distance_m(cloud.points[i]) > result.margin_m) {
-      above.push_back(i);
+  if (result.on_table) {
+    // The fruit side is the camera side: the plane normal points to the camera (d > 0).
+    result.margin_m = std::max(params.margin_sigma * result.plane.sigma_m, params.margin_floor_m);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (result.plane.plane.signed_distance_m(cloud.points[i]) > result.margin_m) {
+        above.push_back(i);
+      }
     }
+  } else {
+    above.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) above[i] = i;
   }
   result.points.above = above.size();
   if (params.thin_cell_m > 0.0 && !above.empty()) {

@@ -41,10 +41,22 @@ struct MirrorParams {
   RimParams rim;                  ///< the rim the standing rule compares with
 };
 
+/// How the widest ring of a fruit with nothing under it is found
+/// (silhouette_mirror_complete).
+struct SilhouetteParams {
+  int sectors = 36;                   ///< angular sectors about the viewing axis, as RimParams
+  double band_fraction = 0.5;         ///< each sector's meridian is fitted over the points
+                                      ///< in this fraction of the visible depth nearest the rim
+                                      ///< (the half of the arc that bends toward the widest ring)
+  std::size_t min_sector_points = 6;  ///< fewer band points: no profile in that sector
+                                      ///< (three fix one; twice that averages noise)
+};
+
 /// Which plane a completion mirrored about.
 enum class MirrorPlane {
-  kPaper,  ///< eq. 9's plane-constrained plane through P1
-  kRim,    ///< the plane of the silhouette rim (standing fruit)
+  kPaper,       ///< eq. 9's plane-constrained plane through P1
+  kRim,         ///< the plane of the silhouette rim (standing fruit)
+  kSilhouette,  ///< the widest ring along the viewing ray (no table)
 };
 
 struct MirrorResult {
@@ -93,6 +105,23 @@ RimPlane fit_rim_plane(const PointCloud& fruit_cloud, const RimParams& params = 
 /// Throws as mirror_complete does, and as fit_rim_plane.
 MirrorResult rim_mirror_complete(const PointCloud& fruit_cloud, double z_plane_m,
                                  const RimParams& params = {});
+
+/// Depth of the widest ring of a cloud seen along +z (fruit frame with no table: origin at the
+/// centroid, z along the viewing ray away from the camera). Each sector's meridian, the points
+/// (rho, z) with rho the distance from the z axis, is fitted over the band nearest the rim by
+/// rho^2 = c0 + c1 z + c2 z^2: an ellipse with axes along rho and z, whose widest point is at
+/// z0 = -c1 / (2 c2). That is exact for a sphere and for an ellipsoid with an axis along the
+/// view, and near the widest ring it is the osculating conic of any smooth profile. The median
+/// z0 over sectors is returned, never shallower than the median rim (each sector's outermost
+/// point). Throws Error when fewer than 3 sectors give a profile that narrows both ways, or
+/// for invalid parameters.
+double silhouette_widest_z(const PointCloud& fruit_cloud, const SilhouetteParams& params = {});
+
+/// Completion of a fruit with nothing under it (hanging on its plant, or a crop with the table
+/// removed): the hidden half mirrors the visible one about the plane z = silhouette_widest_z,
+/// perpendicular to the viewing ray. plane = kSilhouette, iterations 0, converged true.
+MirrorResult silhouette_mirror_complete(const PointCloud& fruit_cloud,
+                                        const SilhouetteParams& params = {});
 
 /// The paper's completion of a fruit-frame cloud resting on the plane z = z_plane_m. The
 /// symmetry plane passes through P1 (the point of minimum y), P2 = (x_min, y_max, z_mid) and

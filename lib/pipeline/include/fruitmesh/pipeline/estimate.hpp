@@ -62,6 +62,7 @@ struct EstimateParams {
                                  ///< before the frame and hull (core/normals.hpp); 0 = off
   FrameParams frame;
   MirrorParams mirror;
+  SilhouetteParams silhouette;  ///< the completion without a table (support none)
   /// 2 mm cells. Against 1.5 mm on the 420-view set: the hull 19-34% faster (0.78 against
   /// 1.01 ms at 0.35 m), volumes 0.23% lower on average (sd 0.09%, at most 0.76%), PCW
   /// unchanged at 0.10 (docs/results.md). Without the interior cull: after thinning, the
@@ -75,7 +76,8 @@ struct EstimateResult {
   FruitFeatures features;        ///< volume, depth, box and shape descriptors
   Mesh mesh_camera;              ///< the closed fruit surface, camera frame, outward
   bool watertight = false;       ///< mesh_camera is closed, manifold and oriented
-  double z_plane_m = 0;          ///< the plane's z in the fruit frame (> 0)
+  bool on_table = true;          ///< a table carried the fruit (SegmentParams::support)
+  double z_plane_m = 0;          ///< the plane's z in the fruit frame (> 0); NaN without table
   Vec3 aabb_min = Vec3::Zero();  ///< observed cloud's AABB in the fruit frame, metres
   Vec3 aabb_max = Vec3::Zero();
   SegmentCounts points;                    ///< input, plane, fruit point counts
@@ -85,7 +87,8 @@ struct EstimateResult {
   Vec3 centroid_camera = Vec3::Zero();     ///< the fruit cloud's centroid, camera frame
   int completion_iterations = 0;  ///< bisection steps of the mirror completion (0 for hull)
   bool completion_converged = true;
-  /// The completion's mirror plane: "paper" (eq. 9), "rim" (a standing fruit), or "none" (hull).
+  /// The completion's mirror plane: "paper" (eq. 9), "rim" (a standing fruit), "silhouette"
+  /// (no table: the widest ring of the silhouette seen along the viewing ray), or "none".
   std::string completion_plane = "none";
   std::vector<std::pair<std::string, double>> timings_ms;  ///< stage name -> milliseconds
 };

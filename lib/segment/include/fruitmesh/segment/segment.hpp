@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "fruitmesh/core/point_cloud.hpp"
@@ -15,7 +16,19 @@
 
 namespace fruitmesh {
 
+/// What the object rests on.
+enum class Support {
+  kAuto,   ///< the table when a placement plane is found, none otherwise
+  kTable,  ///< a table: no placement plane is an error
+  kNone,   ///< nothing (a fruit hanging on its plant, an already segmented crop): every point
+           ///< of the cloud is a candidate object point, and no plane is fitted
+};
+
+/// "auto", "table", "none"; Error naming them otherwise.
+Support support_from_name(const std::string& name);
+
 struct SegmentParams {
+  Support support = Support::kAuto;   ///< what the object rests on
   PlaneParams plane;                  ///< placement-plane fit
   double margin_sigma = 3.0;          ///< a point belongs to the fruit side when it lies more than
                                       ///< max(margin_sigma * sigma, margin_floor_m) above the plane
@@ -70,7 +83,9 @@ struct SegmentResult {
                                            ///< filter's own fit where none of those points was
                                            ///< removed after it, a new fit elsewhere; empty when
                                            ///< the veil filter did not run
-  PlaneResult plane;                       ///< the placement plane (normal toward the camera)
+  bool on_table = true;                    ///< a placement plane was fitted (Support)
+  PlaneResult plane;                       ///< the placement plane (normal toward the camera);
+                                           ///< default when !on_table
   SegmentCounts points;                    ///< counts at each step
   double margin_m = 0.0;                   ///< height above the plane used to cut
   std::size_t other_clusters = 0;          ///< clusters found besides the fruit
@@ -79,7 +94,8 @@ struct SegmentResult {
                                            ///< ray to the fruit's points (0 when it hits it)
 };
 
-/// Segments the fruit from a camera-frame cloud of one fruit or several objects on a plane.
+/// Segments the fruit from a camera-frame cloud of one fruit or several objects on a plane
+/// (or, by params.support, with no plane: then every point is above it).
 /// Without a choice the fruit is, of the clusters of at least min_fruit_points points, the
 /// largest that the cloud's median viewing ray passes within the clustering tolerance of (the
 /// object the camera or the crop was pointed at), or the nearest to that ray when it hits none.
