@@ -211,6 +211,27 @@ TEST(SegmentFruitErrors, NoPlane) {
   EXPECT_THROW(support_from_name("floor"), Error);
 }
 
+// A tight crop of a hanging fruit whose face toward the camera is flat (a sphere cut by a plane
+// across the view): RANSAC finds the face, but the rest of the fruit lies behind it, which a
+// table would hide, so auto takes no table.
+TEST(SegmentFruit, AutoTakesNoTableForAPlaneOnTheFruit) {
+  test::Scene scene;
+  scene.table.reset();
+  scene.ellipsoids.push_back(test::sphere_on_table(0.02, 0.37));  // centre at z = 0.35
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 17});
+  PointCloud cut;  // the front 6 mm flattened onto the plane z = 0.336
+  for (Vec3 p : img.cloud.points) {
+    if (p.z() < 0.336) p *= 0.336 / p.z();
+    cut.points.push_back(p);
+  }
+  SegmentParams table;
+  table.support = Support::kTable;
+  EXPECT_THROW(segment_fruit(cut, table), Error);  // nothing in front of the "table"
+  const SegmentResult r = segment_fruit(cut);
+  EXPECT_FALSE(r.on_table);
+  EXPECT_GE(static_cast<double>(r.points.fruit), kMinFruitRecall * static_cast<double>(cut.size()));
+}
+
 TEST(SegmentFruitErrors, PlaneOnly) {
   // Noise-free: nothing at all above the plane. Noisy: only the scattered 3-sigma tail.
   for (double noise : {0.0, kSr300NoiseAt045_m}) {

@@ -1,5 +1,6 @@
 #include "fruitmesh/core/depth_image.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -114,6 +115,14 @@ DepthCloud depth_to_cloud_with_pixels(const DepthImage& depth) {
   const Intrinsics& in = depth.intrinsics;
   const bool distorted = in.distorted();
   DepthCloud out;
+  const auto valid = static_cast<std::size_t>(
+      depth.pixels.size() - std::count(depth.pixels.begin(), depth.pixels.end(), 0));
+  out.cloud.points.reserve(valid);
+  out.pixels.reserve(valid);
+  // The pinhole rays' x/z and y/z per column and row, once: a frame has a million pixels.
+  std::vector<double> x_over_z(in.width), y_over_z(in.height);
+  for (int u = 0; u < in.width; ++u) x_over_z[u] = (u - in.cx) / in.fx;
+  for (int v = 0; v < in.height; ++v) y_over_z[v] = (v - in.cy) / in.fy;
   for (int v = 0; v < in.height; ++v) {
     for (int u = 0; u < in.width; ++u) {
       const std::size_t pixel = static_cast<std::size_t>(v) * in.width + u;
@@ -121,11 +130,10 @@ DepthCloud depth_to_cloud_with_pixels(const DepthImage& depth) {
       if (value == 0) continue;
       const double z = value * in.metres_per_unit;
       if (distorted) {
-        const Eigen::Vector2d ray =
-            undistort_normalized(in, {(u - in.cx) / in.fx, (v - in.cy) / in.fy});
+        const Eigen::Vector2d ray = undistort_normalized(in, {x_over_z[u], y_over_z[v]});
         out.cloud.points.emplace_back(ray.x() * z, ray.y() * z, z);
       } else {
-        out.cloud.points.emplace_back((u - in.cx) * z / in.fx, (v - in.cy) * z / in.fy, z);
+        out.cloud.points.emplace_back(x_over_z[u] * z, y_over_z[v] * z, z);
       }
       out.pixels.push_back(static_cast<std::uint32_t>(pixel));
     }

@@ -122,6 +122,20 @@ double robust_sigma(const std::vector<Vec3>& points, const std::vector<std::size
   return kMadToSigma * fast_median(r, scratch);
 }
 
+// RANSAC scores its hypotheses on at most this many points, a regular stride through larger
+// clouds (a whole camera frame): an inlier count over 32,768 points gives the inlier fraction
+// to +-0.3% (binomial sd), far finer than rival planes differ, and the refit below uses every
+// point. Clouds up to twice this size are scored whole, so crops keep their exact RANSAC.
+constexpr std::size_t kRansacSample = 32768;
+
+std::vector<Vec3> ransac_sample(const std::vector<Vec3>& points) {
+  const std::size_t stride = points.size() / kRansacSample;
+  std::vector<Vec3> sample;
+  sample.reserve(kRansacSample + 1);
+  for (std::size_t i = 0; i < points.size(); i += stride) sample.push_back(points[i]);
+  return sample;
+}
+
 struct Hypothesis {
   Plane plane;
   std::size_t inliers = 0;
@@ -190,7 +204,8 @@ PlaneResult fit_plane(const PointCloud& cloud, const PlaneParams& params) {
   const std::size_t needed = std::max<std::size_t>(
       params.min_inliers,
       static_cast<std::size_t>(std::ceil(params.min_inlier_fraction * static_cast<double>(n))));
-  const Hypothesis start = ransac(points, params);
+  const Hypothesis start =
+      n > 2 * kRansacSample ? ransac(ransac_sample(points), params) : ransac(points, params);
   if (start.inliers < 3) throw Error("plane fit: no 3 points span a plane");
 
   PlaneResult result;

@@ -1,9 +1,12 @@
 #include "fruitmesh/segment/segment.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
+#include <utility>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/kdtree.hpp"
@@ -120,19 +123,21 @@ struct Scene {
   ClusterResult clusters;                  ///< over kept_cloud, largest first
 };
 
-Scene segment_scene(const PointCloud& cloud, const SegmentParams& params) {
+/// The scene on the table `plane` (fitted here when null), or with no table for
+/// Support::kNone; kAuto is decided by the callers.
+Scene segment_scene(const PointCloud& cloud, const SegmentParams& params,
+                    const PlaneResult* plane = nullptr) {
   Scene scene;
   SegmentResult& result = scene.shared;
   result.points.input = cloud.size();
   result.on_table = params.support != Support::kNone;
-  if (result.on_table) {
+  if (result.on_table && plane) {
+    result.plane = *plane;
+  } else if (result.on_table) {
     try {
       result.plane = fit_plane(cloud, params.plane);
     } catch (const Error& e) {
-      if (params.support == Support::kTable) {
-        throw Error(std::string("segmentation: no placement plane (") + e.what() + ")");
-      }
-      result.on_table = false;  // auto: nothing carries the object
+      throw Error(std::string("segmentation: no placement plane (") + e.what() + ")");
     }
   }
   result.points.plane = result.plane.inliers.size();
@@ -226,15 +231,80 @@ SegmentResult extract_object(const PointCloud& cloud, const Scene& scene,
 
 }  // namespace
 
-SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params,
-                            const ObjectChoice& choice) {
-  if (!choice.eligible.empty() && choice.eligible.size() != cloud.size()) {
-    throw Error("segmentation: the region marks " + std::to_string(choice.eligible.size()) +
-                " points of a " + std::to_string(cloud.size()) + "-point cloud");
+namespace {
+
+SegmentParams with_support(SegmentParams params, Support support) {
+  params.support = support;
+  return params;
+}
+
+/// A table hides what lies behind it: beyond its noise band on the far side there is only the
+/// band's own tail (0.135% of its points at 3 sigma). More than this share of the cloud there,
+/// and the plane is a face of the fruit, not a table.
+constexpr double kMaxShareBehindTable = 0.01;
+
+/// kAuto's scene: the table's when a placement plane is found with (almost) nothing behind it
+/// (a plane with nothing on it is still an error: a table, not a fruit), else the one with no
+/// table.
+Scene auto_scene(const PointCloud& cloud, const SegmentParams& params) {
+  PlaneResult plane;
+  try {
+    plane = fit_plane(cloud, params.plane);
+  } catch (const Error&) {
+    return segment_scene(cloud, with_support(params, Support::kNone));
   }
-  const Scene scene = segment_scene(cloud, params);
+  const double margin = std::max(params.margin_sigma * plane.sigma_m, params.margin_floor_m);
+  const auto behind = static_cast<std::size_t>(
+      std::count_if(cloud.points.begin(), cloud.points.end(),
+                    [&](const Vec3& p) { return plane.plane.signed_distance_m(p) < -margin; }));
+  if (static_cast<double>(behind) > kMaxShareBehindTable * static_cast<double>(cloud.size())) {
+    return segment_scene(cloud, with_support(params, Support::kNone));
+  }
+  return segment_scene(cloud, with_support(params, Support::kTable), &plane);
+}
+
+/// Plane points a side of the object's image must hold to count as table there: a few pixels'
+/// worth, beyond the odd stray inlier; a plane found on the fruit itself lies inside its
+/// silhouette and has none beyond it.
+constexpr std::size_t kTableSidePoints = 10;
+
+/// Whether the plane is seen around the object, as a table under it is: plane points beyond
+/// the object's angular box (x/z, y/z) on at least two of its four sides, each within the
+/// box's span across that side. A crop with the fruit in its corner still shows table on two
+/// sides; a plane found on the fruit's own flank lies within its silhouette, on one side at
+/// most. (Falling back to no table on a real table would take the table for fruit, so the
+/// test leans toward the table.)
+bool table_surrounds(const PointCloud& cloud, const Scene& scene,
+                     const std::vector<std::size_t>& members) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (std::size_t row : members) {
+    const Vec3& p = scene.kept_cloud.points[row];
+    x0 = std::min(x0, p.x() / p.z());
+    x1 = std::max(x1, p.x() / p.z());
+    y0 = std::min(y0, p.y() / p.z());
+    y1 = std::max(y1, p.y() / p.z());
+  }
+  std::array<std::size_t, 4> sides{};  // left, right, above, below in the image
+  for (std::size_t i : scene.shared.plane.inliers) {
+    const Vec3& p = cloud.points[i];
+    if (!(p.z() > 0)) continue;
+    const double x = p.x() / p.z(), y = p.y() / p.z();
+    const bool across_y = y >= y0 && y <= y1, across_x = x >= x0 && x <= x1;
+    sides[0] += across_y && x < x0;
+    sides[1] += across_y && x > x1;
+    sides[2] += across_x && y < y0;
+    sides[3] += across_x && y > y1;
+  }
+  return std::count_if(sides.begin(), sides.end(),
+                       [](std::size_t n) { return n >= kTableSidePoints; }) >= 2;
+}
+
+/// The object `choice` (or the median viewing ray) picks in `scene`: its cluster and members.
+std::pair<std::size_t, std::vector<std::size_t>> choose_object(const Scene& scene,
+                                                               const SegmentParams& params,
+                                                               const ObjectChoice& choice,
+                                                               const Vec3& ray) {
   const auto& clusters = scene.clusters.clusters;
-  const Vec3 ray = median_viewing_ray(cloud);
   std::size_t best = clusters.size();
   std::vector<std::size_t> members;
   if (choice.eligible.empty()) {
@@ -252,31 +322,52 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
         best_distance = d;
       }
     }
-    if (best == clusters.size())
-      throw too_few(params, clusters.front().size(), "in the largest cluster");
-    members = clusters[best];
-  } else {
-    std::size_t best_count = 0;
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      std::size_t count = 0;
-      for (std::size_t row : clusters[c]) count += choice.eligible[scene.kept[row]] != 0;
-      if (count > best_count) {
-        best = c;
-        best_count = count;
-      }
-    }
     if (best == clusters.size()) {
-      throw Error("segmentation: no object above the placement plane in the region (" +
-                  std::to_string(clusters.size()) + " objects elsewhere)");
+      throw too_few(params, clusters.front().size(), "in the largest cluster");
     }
-    for (std::size_t row : clusters[best]) {
-      if (!choice.only_eligible_points || choice.eligible[scene.kept[row]] != 0) {
-        members.push_back(row);
-      }
+    return {best, clusters[best]};
+  }
+  std::size_t best_count = 0;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    std::size_t count = 0;
+    for (std::size_t row : clusters[c]) count += choice.eligible[scene.kept[row]] != 0;
+    if (count > best_count) {
+      best = c;
+      best_count = count;
     }
-    if (members.size() < params.min_fruit_points) {
-      throw too_few(params, members.size(), "of the object in the region");
+  }
+  if (best == clusters.size()) {
+    throw Error("segmentation: no object above the placement plane in the region (" +
+                std::to_string(clusters.size()) + " objects elsewhere)");
+  }
+  for (std::size_t row : clusters[best]) {
+    if (!choice.only_eligible_points || choice.eligible[scene.kept[row]] != 0) {
+      members.push_back(row);
     }
+  }
+  if (members.size() < params.min_fruit_points) {
+    throw too_few(params, members.size(), "of the object in the region");
+  }
+  return {best, members};
+}
+
+}  // namespace
+
+SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params,
+                            const ObjectChoice& choice) {
+  if (!choice.eligible.empty() && choice.eligible.size() != cloud.size()) {
+    throw Error("segmentation: the region marks " + std::to_string(choice.eligible.size()) +
+                " points of a " + std::to_string(cloud.size()) + "-point cloud");
+  }
+  const Vec3 ray = median_viewing_ray(cloud);
+  Scene scene =
+      params.support == Support::kAuto ? auto_scene(cloud, params) : segment_scene(cloud, params);
+  auto [best, members] = choose_object(scene, params, choice, ray);
+  if (params.support == Support::kAuto && scene.shared.on_table &&
+      !table_surrounds(cloud, scene, members)) {
+    // The plane was found on the fruit itself, not under it.
+    scene = segment_scene(cloud, with_support(params, Support::kNone));
+    std::tie(best, members) = choose_object(scene, params, choice, ray);
   }
   SegmentResult result = extract_object(cloud, scene, params, best, members);
   result.fruit_ray_distance_m = ray_distance_m(scene.kept_cloud, members, ray);
@@ -284,7 +375,8 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
 }
 
 std::vector<SegmentResult> segment_objects(const PointCloud& cloud, const SegmentParams& params) {
-  const Scene scene = segment_scene(cloud, params);
+  const Scene scene =
+      params.support == Support::kAuto ? auto_scene(cloud, params) : segment_scene(cloud, params);
   const auto& clusters = scene.clusters.clusters;
   const Vec3 ray = median_viewing_ray(cloud);
   std::vector<SegmentResult> objects;
