@@ -9,11 +9,14 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/rig/camera.hpp"
 #include "fruitmesh/rig/dataset.hpp"
 #include "fruitmesh/rig/synthetic.hpp"
 
@@ -37,6 +40,11 @@ struct ScanOptions {
   int scenes = 1;
   std::string mass_range;
   int threads = 1;
+  int frames = 0;
+  std::string fruits_per_frame = "3:6";
+  std::string distractors = "2:4";
+  double tilt_max_deg = 40;
+  std::string resolution;
   bool json = false;
   bool scenes_given = false;
   bool pile_given = false;
@@ -95,6 +103,31 @@ std::pair<double, double> parse_mass_range(const std::string& text) {
                hi = parse_number(parts[1], "--mass-range");
   if (!(lo > 0 && lo <= hi)) throw Error("--mass-range: needs 0 < MIN <= MAX, got '" + text + "'");
   return {lo, hi};
+}
+
+/// "A:B" with whole numbers 0 <= A <= B.
+std::pair<int, int> parse_int_range(const std::string& text, const std::string& option) {
+  const std::vector<std::string> parts = split(text, ':');
+  const double lo = parse_number(parts.front(), option), hi = parse_number(parts.back(), option);
+  if (parts.size() > 2 || lo != std::floor(lo) || hi != std::floor(hi) || lo < 0 || hi < lo ||
+      hi > 253) {
+    throw Error(option + ": expected MIN:MAX whole numbers 0 <= MIN <= MAX <= 253, got '" + text +
+                "'");
+  }
+  return {static_cast<int>(lo), static_cast<int>(hi)};
+}
+
+/// "WxH": the depth camera at that size with a RealSense D435's 87 x 58 degree depth field of
+/// view (librealsense doc/camera_specs.md) and millimetre depth, as the D400 series writes it.
+Intrinsics parse_resolution(const std::string& text) {
+  const std::size_t x = text.find('x');
+  if (x == std::string::npos) throw Error("--resolution: expected WxH, got '" + text + "'");
+  const double w = parse_number(text.substr(0, x), "--resolution");
+  const double h = parse_number(text.substr(x + 1), "--resolution");
+  if (w != std::floor(w) || h != std::floor(h) || w < 16 || h < 16 || w > 4096 || h > 4096) {
+    throw Error("--resolution: width and height must be whole numbers in 16..4096");
+  }
+  return rig::intrinsics_from_fov(static_cast<int>(w), static_cast<int>(h), 87.0, 58.0, 0.001);
 }
 
 std::string fruit_id(int index, int count) {
@@ -157,6 +190,7 @@ void check_usage(const ScanOptions& o) {
     throw Error("scan: --density must be a positive number of g/cm^3");
   }
   if (o.threads < 1) throw Error("scan: --threads must be at least 1");
+  if (o.frames < 0) throw Error("scan: --frames must be at least 0");
 }
 
 void run_scan(const ScanOptions& o) {
@@ -170,6 +204,13 @@ void run_scan(const ScanOptions& o) {
   params.render.threads = o.threads;
   params.pile_copies = o.pile;
   params.pile_scenes = o.scenes;
+  params.frame_scenes = o.frames;
+  std::tie(params.frame_fruits_min, params.frame_fruits_max) =
+      parse_int_range(o.fruits_per_frame, "--fruits-per-frame");
+  std::tie(params.frame_distractors_min, params.frame_distractors_max) =
+      parse_int_range(o.distractors, "--distractors");
+  params.frame_tilt_max_deg = o.tilt_max_deg;
+  if (!o.resolution.empty()) params.intrinsics = parse_resolution(o.resolution);
   const std::vector<rig::DatasetFruit> fruits = make_fruits(o);
   const rig::ScanResult result = rig::write_scan(fruits, o.out, params);
 
@@ -231,6 +272,19 @@ void register_scan(CLI::App& root) {
       ->each([o](const std::string&) { o->pile_given = true; });
   cmd->add_option("--scenes", o->scenes, "Number of pile scenes (with --pile)")
       ->each([o](const std::string&) { o->scenes_given = true; });
+  cmd->add_option("--frames", o->frames,
+                  "Frames: K scenes of several fruit apart on the table among boxes and "
+                  "cylinders, seen by a tilted camera from the first height (docs/rig.md)");
+  cmd->add_option("--fruits-per-frame", o->fruits_per_frame, "MIN:MAX fruit a frame")
+      ->capture_default_str();
+  cmd->add_option("--distractors", o->distractors, "MIN:MAX boxes and cylinders a frame")
+      ->capture_default_str();
+  cmd->add_option("--tilt-max", o->tilt_max_deg,
+                  "Frames: camera tilt from the table normal, uniform in [0, MAX] degrees")
+      ->capture_default_str();
+  cmd->add_option("--resolution", o->resolution,
+                  "WxH depth camera with a D435's 87 x 58 degree field of view, mm depth "
+                  "(default: the SR300's 640x480)");
   cmd->add_option("--threads", o->threads, "Rendering threads")->capture_default_str();
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
   cmd->callback([o] { run_scan(*o); });

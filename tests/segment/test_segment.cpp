@@ -64,7 +64,12 @@ TEST(SegmentFruit, FindsTheSphereFromQuarterToFortyFiveCentimetres) {
     // The view is centred near the optical axis, so its median ray runs through the sphere:
     // the closest fruit point lies within one pixel pitch (~0.7 mm at 0.35 m) of it.
     EXPECT_LT(r.fruit_ray_distance_m, 0.0015);
-    EXPECT_DOUBLE_EQ(r.margin_m, std::max(3 * r.plane.sigma_m, 0.002));
+    // A level table lies at one depth, where the band (3 sigma, growing as z^2 with depth) is
+    // the plane's own 3 sigma; the noise moves each point's depth, so its sigma differs from
+    // the plane's by the ~1% that the z^2 normalisation of the residuals changes them.
+    constexpr double kBandRelTol = 0.01;
+    const double three_sigma = std::max(3 * r.plane.sigma_m, 0.002);
+    EXPECT_NEAR(r.margin_m, three_sigma, kBandRelTol * three_sigma);
     for (std::size_t j = 0; j < r.fruit.size(); ++j) {
       EXPECT_EQ(r.fruit.points[j], img.cloud.points[r.fruit_indices[j]]);
     }

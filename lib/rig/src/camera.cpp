@@ -68,4 +68,21 @@ Mat4 top_down_camera_pose(const Vec3& target_world, double height_m, double roll
   return T;
 }
 
+Mat4 tilted_camera_pose(const Vec3& target_world, double distance_m, double roll_deg,
+                        double tilt_deg, double azimuth_deg) {
+  if (!std::isfinite(tilt_deg) || !std::isfinite(azimuth_deg) || std::abs(tilt_deg) >= 90.0) {
+    throw Error("camera: tilt must be a finite angle below 90 degrees, azimuth finite");
+  }
+  const Mat4 top = top_down_camera_pose(target_world, distance_m, roll_deg);
+  // Turn the top-down camera about the horizontal axis through the target that lies at
+  // azimuth + 90 degrees: the optical axis keeps passing through the target.
+  const double a = (azimuth_deg + 90.0) * kDegToRad;
+  const Mat3 turn = Eigen::AngleAxisd(tilt_deg * kDegToRad, Vec3(std::cos(a), std::sin(a), 0.0))
+                        .toRotationMatrix();
+  Mat4 T = Mat4::Identity();
+  T.topLeftCorner<3, 3>() = turn * top.topLeftCorner<3, 3>();
+  T.topRightCorner<3, 1>() = target_world + turn * Vec3(0.0, 0.0, distance_m);
+  return T;
+}
+
 }  // namespace fruitmesh::rig

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
@@ -13,6 +14,7 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/core/primitives.hpp"
 #include "fruitmesh/rig/view_output.hpp"
 #include "random.hpp"
 
@@ -22,6 +24,9 @@ namespace {
 constexpr double kM3ToCm3 = 1e6;
 /// Pile scenes draw their noise seeds from a separate range of scene indices.
 constexpr std::uint64_t kPileSceneOffset = 1ull << 32;
+
+/// Frame scenes draw their noise seeds from a third range of scene indices.
+constexpr std::uint64_t kFrameSceneOffset = 2ull << 32;
 
 /// A scene ready to render: what is in it, where the camera looks, what is kept.
 struct PlannedScene {
@@ -33,6 +38,11 @@ struct PlannedScene {
   CropDisc crop;
   double top_z = 0;                              ///< highest point of the scene
   std::vector<std::pair<double, double>> views;  ///< (height, roll) pairs
+  double tilt_deg = 0, azimuth_deg = 0;          ///< camera tilt (frames)
+  /// Per object, its truth mesh file relative to the dataset folder (a fruit's, or a
+  /// distractor's own), in the order of scene.objects.
+  std::vector<std::string> object_meshes;
+  std::vector<std::shared_ptr<const FruitModel>> distractors;  ///< written as meshes/<id>_*.ply
   double mass_g = 0;
   double volume_cm3 = 0;
 };
@@ -122,6 +132,16 @@ void check_params(const ScanParams& p) {
   if (p.pile_copies < 0 || p.pile_scenes < 1) {
     throw Error("scan: pile copies must be >= 0 and pile scenes >= 1");
   }
+  if (p.frame_scenes < 0 || p.frame_fruits_min < 1 || p.frame_fruits_max < p.frame_fruits_min ||
+      p.frame_distractors_min < 0 || p.frame_distractors_max < p.frame_distractors_min ||
+      p.frame_fruits_max + p.frame_distractors_max > 253 ||
+      !(p.frame_tilt_max_deg >= 0.0 && p.frame_tilt_max_deg < 90.0) || !(p.frame_gap_m >= 0.0)) {
+    throw Error(
+        "scan: frames need 1 <= fruit min <= max, 0 <= distractors min <= max, at most 253 "
+        "objects, a tilt in [0, 90) degrees and a non-negative gap");
+  }
+  if (p.frame_scenes > 0 && p.pile_copies > 0)
+    throw Error("scan: --frames and --pile exclude each other");
   check_noise_params(p.noise);
 }
 
@@ -255,6 +275,111 @@ std::vector<PlannedScene> pile_scenes(const std::vector<DatasetFruit>& fruits,
   return scenes;
 }
 
+/// A distractor: a box or an upright cylinder of grey card, drawn from `rng`.
+std::shared_ptr<const FruitModel> make_distractor(detail::Random& rng) {
+  auto model = std::make_shared<FruitModel>();
+  if (rng.uniform() < 0.5) {
+    model->mesh =
+        make_box(rng.uniform(0.03, 0.06), rng.uniform(0.03, 0.06), rng.uniform(0.02, 0.05));
+  } else {
+    model->mesh = make_cylinder(rng.uniform(0.015, 0.03), rng.uniform(0.03, 0.08), 48, 8);
+  }
+  model->appearance.albedo = {150, 150, 140};
+  return model;
+}
+
+/// Frames: fruit drawn from `fruits` and distractors, each lying (fruit) or standing
+/// (distractors) at a place drawn so that no two footprints come within frame_gap_m, the
+/// camera tilted toward a drawn azimuth.
+std::vector<PlannedScene> frame_scenes(const std::vector<DatasetFruit>& fruits,
+                                       const std::vector<FruitFacts>& facts,
+                                       const ScanParams& params) {
+  const int digits = params.frame_scenes >= 100 ? 3 : 2;
+  std::vector<PlannedScene> scenes;
+  for (int k = 0; k < params.frame_scenes; ++k) {
+    detail::Random rng(detail::mix_seed(params.seed,
+                                        static_cast<std::uint64_t>(detail::Stream::kFrame),
+                                        static_cast<std::uint64_t>(k)));
+    PlannedScene s;
+    char id[32];
+    std::snprintf(id, sizeof id, "frame%0*d", digits, k + 1);
+    s.id = id;
+    s.noise_index = kFrameSceneOffset + static_cast<std::uint64_t>(k);
+    const auto count = [&](int lo, int hi) {
+      return lo + static_cast<int>(rng.uniform() * (hi - lo + 1) * (1 - 1e-12));
+    };
+    const int n_fruit = count(params.frame_fruits_min, params.frame_fruits_max);
+    const int n_distractors = count(params.frame_distractors_min, params.frame_distractors_max);
+    // Each object: model, its centroid and lying rotation, footprint radius.
+    struct Item {
+      std::shared_ptr<const FruitModel> model;
+      Vec3 centroid;
+      Mat3 R = Mat3::Identity();
+      double reach = 0;
+      std::string mesh;
+      int fruit = -1;
+    };
+    std::vector<Item> items;
+    for (int f = 0; f < n_fruit; ++f) {
+      const auto i = static_cast<std::size_t>(rng.uniform() * static_cast<double>(fruits.size()) *
+                                              (1 - 1e-12));
+      items.push_back({fruits[i].model, facts[i].mass.centroid, facts[i].pose.R_world_model,
+                       facts[i].reach_m, facts[i].mesh_file, static_cast<int>(i)});
+    }
+    for (int d = 0; d < n_distractors; ++d) {
+      Item item;
+      item.model = make_distractor(rng);
+      item.centroid = mass_properties(item.model->mesh).centroid;
+      for (const Vec3& v : item.model->mesh.vertices) {
+        item.reach =
+            std::max(item.reach, std::hypot(v.x() - item.centroid.x(), v.y() - item.centroid.y()));
+      }
+      item.mesh = "meshes/" + s.id + "_distractor" + std::to_string(d + 1) + ".ply";
+      s.distractors.push_back(item.model);
+      items.push_back(std::move(item));
+    }
+    // Places by rejection in a square that grows until every object fits.
+    double area = 0;
+    for (const Item& item : items) area += std::pow(2 * item.reach + params.frame_gap_m, 2);
+    double half = 0.6 * std::sqrt(area);
+    std::vector<Vec3> places;
+    for (int attempt = 0; places.size() < items.size(); ++attempt) {
+      if (attempt > 0 && attempt % 2000 == 0) {
+        half *= 1.1;
+        places.clear();
+      }
+      const std::size_t next = places.size();
+      const Vec3 p(rng.uniform(-half, half), rng.uniform(-half, half), 0.0);
+      bool clear = true;
+      for (std::size_t j = 0; j < next && clear; ++j) {
+        clear = (p - places[j]).norm() >= items[next].reach + items[j].reach + params.frame_gap_m;
+      }
+      if (clear) places.push_back(p);
+    }
+    for (std::size_t j = 0; j < items.size(); ++j) {
+      const Mat4 T =
+          place_on_table(items[j].model->mesh, items[j].centroid, items[j].R,
+                         2.0 * std::numbers::pi * rng.uniform(), places[j].x(), places[j].y());
+      s.scene.objects.push_back({items[j].model, T});
+      s.object_meshes.push_back(items[j].mesh);
+      s.fruit_of_object.push_back(items[j].fruit < 0 ? fruits.size()
+                                                     : static_cast<std::size_t>(items[j].fruit));
+      if (items[j].fruit >= 0) {
+        const std::size_t i = static_cast<std::size_t>(items[j].fruit);
+        s.volume_cm3 += facts[i].mass.volume_m3 * kM3ToCm3;
+        s.mass_g += fruits[i].density_g_cm3 * facts[i].mass.volume_m3 * kM3ToCm3;
+      }
+    }
+    s.target = Vec3::Zero();
+    s.top_z = reach_and_top(s.scene, 0.0, 0.0).second;
+    s.tilt_deg = rng.uniform(0.0, params.frame_tilt_max_deg);
+    s.azimuth_deg = rng.uniform(0.0, 360.0);
+    s.views.emplace_back(params.heights_m.front(), params.rolls_deg.front());
+    scenes.push_back(std::move(s));
+  }
+  return scenes;
+}
+
 std::size_t write_bytes(const std::filesystem::path& path, std::string_view bytes) {
   write_file_atomically(path, bytes);
   return bytes.size();
@@ -325,9 +450,10 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
   const std::vector<FruitFacts> facts = fruit_facts(fruits, params);
   ScanResult result;
   const auto pile_start = std::chrono::steady_clock::now();
-  const std::vector<PlannedScene> scenes = params.pile_copies > 0
-                                               ? pile_scenes(fruits, facts, params)
-                                               : single_fruit_scenes(fruits, facts, params);
+  const std::vector<PlannedScene> scenes =
+      params.frame_scenes > 0  ? frame_scenes(fruits, facts, params)
+      : params.pile_copies > 0 ? pile_scenes(fruits, facts, params)
+                               : single_fruit_scenes(fruits, facts, params);
   result.pile_ms = params.pile_copies > 0 ? elapsed_ms(pile_start) : 0.0;
   for (const PlannedScene& s : scenes) {
     for (const auto& [height, roll] : s.views) {
@@ -348,13 +474,24 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
     write_mesh(out / facts[i].mesh_file, fruits[i].model->mesh);
     result.bytes_written += std::filesystem::file_size(out / facts[i].mesh_file);
   }
+  for (const PlannedScene& s : scenes) {
+    for (std::size_t d = 0; d < s.distractors.size(); ++d) {
+      const std::filesystem::path mesh =
+          out / "meshes" / (s.id + "_distractor" + std::to_string(d + 1) + ".ply");
+      write_mesh(mesh, s.distractors[d]->mesh);
+      result.bytes_written += std::filesystem::file_size(mesh);
+    }
+  }
   const WriteOptions cloud_encoding{Encoding::kBinaryLittleEndian, ScalarType::kFloat32};
   RenderedView view;  // reused: fresh 6 MB buffers per view would cost page faults
   for (const PlannedScene& s : scenes) {
     const Renderer renderer(s.scene, params.render);
     for (std::size_t k = 0; k < s.views.size(); ++k) {
       const auto [height, roll] = s.views[k];
-      const Camera camera{params.intrinsics, top_down_camera_pose(s.target, height, roll)};
+      const Camera camera{
+          params.intrinsics,
+          s.tilt_deg != 0.0 ? tilted_camera_pose(s.target, height, roll, s.tilt_deg, s.azimuth_deg)
+                            : top_down_camera_pose(s.target, height, roll)};
       auto clock = std::chrono::steady_clock::now();
       renderer.render(camera, view);
       result.render_ms += elapsed_ms(clock);
@@ -397,8 +534,9 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
       record.roll_deg = roll;
       record.T_camera_world = rigid_inverse(camera.T_world_camera);
       for (std::size_t j = 0; j < s.scene.objects.size(); ++j) {
-        record.objects.push_back({facts[s.fruit_of_object[j]].mesh_file,
-                                  record.T_camera_world * s.scene.objects[j].T_world_model});
+        const std::string& mesh =
+            s.object_meshes.empty() ? facts[s.fruit_of_object[j]].mesh_file : s.object_meshes[j];
+        record.objects.push_back({mesh, record.T_camera_world * s.scene.objects[j].T_world_model});
       }
       record.points = cloud.size();
       // Keep the counts only: 420 views' depth would hold a gigabyte.

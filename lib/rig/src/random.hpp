@@ -34,6 +34,7 @@ enum class Stream : std::uint64_t {
   kYaw,        ///< a fruit's yaw on the table
   kPile,       ///< a pile's drop positions
   kNoise,      ///< a view's sensor noise
+  kFrame,      ///< a frame's objects, their places and the camera's tilt
 };
 
 class Random {

@@ -109,6 +109,52 @@ std::vector<LocalPlane> fruit_planes(const std::vector<Vec3>& fruit,
   return planes;
 }
 
+/// The table's noise band at each depth. Depth cameras that triangulate (structured light as
+/// the SR300, active stereo as the D400) have depth noise growing as z^2, so on a tilted table
+/// seen from 0.4 to 1.2 m it grows ninefold: one band for all depths would let the far table
+/// through as objects. The band is margin_sigma sigma_n (z / z_ref)^2, floored at
+/// margin_floor_m, where z_ref is the inliers' median depth and sigma_n the robust sigma
+/// (1.4826 MAD) of their residuals divided by (z / z_ref)^2: at one depth, as a top-down view
+/// has it, it is the plane's own sigma.
+class TableBand {
+ public:
+  TableBand(const PointCloud& cloud, const PlaneResult& plane, const SegmentParams& params)
+      : plane_(plane.plane), k_(params.margin_sigma), floor_(params.margin_floor_m) {
+    std::vector<double> z;
+    z.reserve(plane.inliers.size());
+    for (std::size_t i : plane.inliers) z.push_back(cloud.points[i].z());
+    if (z.empty()) return;
+    z_ref_ = median_of(z);
+    std::vector<double> r;
+    r.reserve(z.size());
+    for (std::size_t i : plane.inliers) {
+      r.push_back(plane_.signed_distance_m(cloud.points[i]) / growth(cloud.points[i].z()));
+    }
+    const double centre = median_of(r);
+    for (double& v : r) v = std::abs(v - centre);
+    constexpr double kMadToSigma = 1.4826;  // 1 / Phi^-1(3/4)
+    sigma_n_ = kMadToSigma * median_of(r);
+  }
+
+  /// The band's half-width at point p's depth.
+  double margin_m(const Vec3& p) const { return std::max(k_ * sigma_n_ * growth(p.z()), floor_); }
+  /// At the reference depth: SegmentResult::margin_m.
+  double reference_margin_m() const { return std::max(k_ * sigma_n_, floor_); }
+  bool above(const Vec3& p) const { return plane_.signed_distance_m(p) > margin_m(p); }
+  bool behind(const Vec3& p) const { return plane_.signed_distance_m(p) < -margin_m(p); }
+
+ private:
+  double growth(double z) const { return z_ref_ > 0 ? (z / z_ref_) * (z / z_ref_) : 1.0; }
+  static double median_of(std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+
+  Plane plane_;
+  double k_, floor_;
+  double z_ref_ = 0, sigma_n_ = 0;
+};
+
 /// What every object's segmentation shares: the plane, the filters' survivors, their
 /// neighbour lists and planes, and the clusters.
 struct Scene {
@@ -145,11 +191,10 @@ Scene segment_scene(const PointCloud& cloud, const SegmentParams& params,
   std::vector<std::size_t>& above = scene.above;
   if (result.on_table) {
     // The fruit side is the camera side: the plane normal points to the camera (d > 0).
-    result.margin_m = std::max(params.margin_sigma * result.plane.sigma_m, params.margin_floor_m);
+    const TableBand band(cloud, result.plane, params);
+    result.margin_m = band.reference_margin_m();
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (result.plane.plane.signed_distance_m(cloud.points[i]) > result.margin_m) {
-        above.push_back(i);
-      }
+      if (band.above(cloud.points[i])) above.push_back(i);
     }
   } else {
     above.resize(cloud.size());
@@ -238,14 +283,11 @@ SegmentParams with_support(SegmentParams params, Support support) {
   return params;
 }
 
-/// A table hides what lies behind it: beyond its noise band on the far side there is only the
-/// band's own tail (0.135% of its points at 3 sigma). More than this share of the cloud there,
-/// and the plane is a face of the fruit, not a table.
-constexpr double kMaxShareBehindTable = 0.01;
-
-/// kAuto's scene: the table's when a placement plane is found with (almost) nothing behind it
-/// (a plane with nothing on it is still an error: a table, not a fruit), else the one with no
-/// table.
+/// kAuto's scene: the table's when a placement plane is found with fewer points behind its
+/// noise band than in front of it (a table hides what lies behind it, so only the band's own
+/// tail is there, matched by the tail in front, while a plane on a fruit's face has the fruit
+/// behind it), else the one with no table. A plane with nothing on it is still an error: a
+/// table, not a fruit.
 Scene auto_scene(const PointCloud& cloud, const SegmentParams& params) {
   PlaneResult plane;
   try {
@@ -253,11 +295,13 @@ Scene auto_scene(const PointCloud& cloud, const SegmentParams& params) {
   } catch (const Error&) {
     return segment_scene(cloud, with_support(params, Support::kNone));
   }
-  const double margin = std::max(params.margin_sigma * plane.sigma_m, params.margin_floor_m);
-  const auto behind = static_cast<std::size_t>(
-      std::count_if(cloud.points.begin(), cloud.points.end(),
-                    [&](const Vec3& p) { return plane.plane.signed_distance_m(p) < -margin; }));
-  if (static_cast<double>(behind) > kMaxShareBehindTable * static_cast<double>(cloud.size())) {
+  const TableBand band(cloud, plane, params);
+  std::size_t behind = 0, in_front = 0;
+  for (const Vec3& p : cloud.points) {
+    behind += band.behind(p);
+    in_front += band.above(p);
+  }
+  if (behind > in_front) {
     return segment_scene(cloud, with_support(params, Support::kNone));
   }
   return segment_scene(cloud, with_support(params, Support::kTable), &plane);

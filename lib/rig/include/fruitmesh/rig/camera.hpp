@@ -36,4 +36,12 @@ struct Camera {
 /// world -y (a right-handed turn about the camera's z axis). Error unless height_m > 0.
 Mat4 top_down_camera_pose(const Vec3& target_world, double height_m, double roll_deg);
 
+/// The top-down pose at `distance_m` from the target, turned by `tilt_deg` about the
+/// horizontal axis through the target perpendicular to the azimuth `azimuth_deg` (measured
+/// from world +x toward +y): the camera moves toward that azimuth and keeps looking at the
+/// target, its optical axis tilt_deg from the table normal. tilt 0 is top_down_camera_pose.
+/// Error for |tilt| >= 90 degrees or non-finite values.
+Mat4 tilted_camera_pose(const Vec3& target_world, double distance_m, double roll_deg,
+                        double tilt_deg, double azimuth_deg);
+
 }  // namespace fruitmesh::rig

@@ -67,6 +67,14 @@ struct ScanParams {
   int pile_scenes = 1;         ///< piles to make (with pile_copies > 0); one view each, the first
                                ///< height and the first roll, above the pile's centre
   PileParams pile;             ///< dropping; its seed is replaced by one per scene
+  /// Frames: several fruit apart on the table among distractors, as a grading line's camera
+  /// sees them. 0: off; K: K frames, one view each at the first height (the camera's distance
+  /// to the group's centre) and the first roll, tilted and uncropped.
+  int frame_scenes = 0;
+  int frame_fruits_min = 3, frame_fruits_max = 6;  ///< fruit a frame, drawn from the fruits
+  int frame_distractors_min = 2, frame_distractors_max = 4;  ///< boxes and cylinders a frame
+  double frame_tilt_max_deg = 40.0;  ///< camera tilt from the table normal, uniform in [0, max]
+  double frame_gap_m = 0.01;         ///< least gap between two objects' footprints
 };
 
 /// An object in a view, as poses.json records it.

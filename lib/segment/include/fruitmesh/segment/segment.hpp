@@ -18,10 +18,10 @@ namespace fruitmesh {
 
 /// What the object rests on.
 enum class Support {
-  kAuto,   ///< the table when a placement plane is found that hides what lies behind it (at
-           ///< most 1% of the points beyond its noise band on the far side) and is seen around
-           ///< the fruit (on two sides of its image at least), none otherwise: a plane found
-           ///< on the fruit itself, as in a tight crop of a hanging fruit, is not a table
+  kAuto,   ///< the table when a placement plane is found that hides what lies behind it (fewer
+           ///< points beyond its noise band on the far side than on the near side) and is seen
+           ///< around the fruit (on two sides of its image at least), none otherwise: a plane
+           ///< found on the fruit itself, as in a tight crop of a hanging fruit, is not a table
   kTable,  ///< a table: no placement plane is an error
   kNone,   ///< nothing (a fruit hanging on its plant, an already segmented crop): every point
            ///< of the cloud is a candidate object point, and no plane is fitted
