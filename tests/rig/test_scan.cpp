@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -140,6 +142,64 @@ TEST(ScanCli, PileScenesRecordEveryFruitsPose) {
   EXPECT_NE(poses.at(rows[1][0]), poses.at(rows[2][0]));  // two different piles
 }
 
+// Frames: the fruit and distractors drawn, apart on the table, the camera tilted within the
+// bound and its optical axis through the group's centre; every object labelled in the image.
+TEST(ScanCli, FramesHoldSeveralFruitAndDistractorsApartUnderATiltedCamera) {
+  TempDir dir;
+  const auto out = dir / "f";
+  const auto r = run_command(
+      "scan --synthetic strawberry --count 4 --frames 3 --fruits-per-frame 3:5 --distractors 1:2 "
+      "--tilt-max 35 --resolution 320x240 --heights 0.6 --out " +
+      quoted(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_csv(out / "manifest.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  std::ifstream poses_file(out / "poses.json");
+  const nlohmann::json poses = nlohmann::json::parse(poses_file);
+  for (std::size_t f = 1; f < rows.size(); ++f) {
+    const nlohmann::json& view = poses.at(rows[f][0]);
+    int fruit = 0, distractors = 0;
+    std::vector<Vec3> centres;
+    for (const auto& o : view["objects"]) {
+      const bool distractor = o["mesh"].get<std::string>().find("distractor") != std::string::npos;
+      (distractor ? distractors : fruit) += 1;
+      const Mesh mesh = read_mesh(out / o["mesh"].get<std::string>()).mesh;
+      EXPECT_TRUE(analyze_topology(mesh).closed);
+      Mat4 T;
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) T(i, j) = o["T_camera_model"][i][j].get<double>();
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& v : mesh.vertices) c += transform_point(T, v);
+      centres.push_back(c / static_cast<double>(mesh.vertices.size()));
+    }
+    EXPECT_GE(fruit, 3);
+    EXPECT_LE(fruit, 5);
+    EXPECT_GE(distractors, 1);
+    EXPECT_LE(distractors, 2);
+    // Objects apart: no two vertex centroids nearer than the smallest fruit's width (~2 cm).
+    constexpr double kApartM = 0.015;
+    for (std::size_t a = 0; a < centres.size(); ++a)
+      for (std::size_t b = a + 1; b < centres.size(); ++b)
+        EXPECT_GT((centres[a] - centres[b]).norm(), kApartM);
+    // The camera's optical axis (camera +z) against the table's normal (world +z, seen in the
+    // camera frame as the third column of T_camera_world's rotation, negated: it points up).
+    Mat4 T_cw;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) T_cw(i, j) = view["T_camera_world"][i][j].get<double>();
+    const Vec3 up_in_camera = T_cw.block<3, 1>(0, 2);
+    const double tilt_deg =
+        std::acos(std::clamp(-up_in_camera.z(), -1.0, 1.0)) * 180 / 3.14159265358979;
+    EXPECT_LE(tilt_deg, 35.0 + 1e-9);
+    // Every object appears in the label image (labels 2 + k).
+    const std::string stem = std::filesystem::path(rows[f][0]).stem().string();
+    const LabelImage labels = read_label_image(out / "labels" / (stem + ".png"));
+    EXPECT_EQ(labels.width, 320);
+    std::set<int> seen(labels.labels.begin(), labels.labels.end());
+    for (std::size_t k = 0; k < centres.size(); ++k)
+      EXPECT_TRUE(seen.count(2 + static_cast<int>(k))) << k;
+  }
+}
+
 TEST(ScanCli, MassRangeScalesEachFruit) {
   TempDir dir;
   const auto out = dir / "m";
@@ -185,6 +245,15 @@ TEST(ScanCli, BadInputExitsTwoAndWritesNothing) {
            "scan --synthetic strawberry --out " + quoted(out),
            "scan --synthetic apple --count 2 --out " + quoted(out),
            "scan " + quoted(dir / "ball.ply") + " --scenes 3 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --frames -1 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --frames 2 --fruits-per-frame 5:3 --out " +
+               quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --frames 2 --distractors a:b --out " +
+               quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --frames 2 --tilt-max 95 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --frames 2 --pile 2 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --resolution 10x10 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --resolution 640 --out " + quoted(out),
        }) {
     const auto r = run_command(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;

@@ -237,6 +237,25 @@ TEST(SegmentFruit, AutoTakesNoTableForAPlaneOnTheFruit) {
   EXPECT_GE(static_cast<double>(r.points.fruit), kMinFruitRecall * static_cast<double>(cut.size()));
 }
 
+// A sphere on a table seen from far off through a tight crop: the table ring is too narrow for
+// its noise to pass fit_plane's flatness test, yet as flat as that noise, so auto refuses it as
+// a table it cannot fit rather than measure table and fruit together as one hanging object.
+TEST(SegmentFruitErrors, AutoRefusesATableTooNoisyToFit) {
+  test::Scene scene;
+  scene.ellipsoids.push_back(test::sphere_on_table(0.012, 0.6));
+  test::Camera tight;  // 12 mm of table around the sphere at 0.6 m
+  tight.u0 = 319 - 19;
+  tight.u1 = 319 + 20;
+  tight.v0 = 239 - 19;
+  tight.v1 = 239 + 20;
+  const test::Rendered img = test::render(scene, tight, {0.0045, 18});  // 2.7 mm at 0.6 m
+  const std::string what = error_of(img.cloud);
+  EXPECT_NE(what.find("as flat as its noise"), std::string::npos) << what;
+  SegmentParams none;
+  none.support = Support::kNone;
+  EXPECT_FALSE(segment_fruit(img.cloud, none).on_table);  // measured anyway when asked
+}
+
 TEST(SegmentFruitErrors, PlaneOnly) {
   // Noise-free: nothing at all above the plane. Noisy: only the scattered 3-sigma tail.
   for (double noise : {0.0, kSr300NoiseAt045_m}) {

@@ -10,6 +10,7 @@
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/kdtree.hpp"
+#include "fruitmesh/core/normals.hpp"
 #include "fruitmesh/core/voxel.hpp"
 
 namespace fruitmesh {
@@ -283,6 +284,53 @@ SegmentParams with_support(SegmentParams params, Support support) {
   return params;
 }
 
+/// When no plane passes fit_plane's flatness test, whether the cloud is still a table in its
+/// noise: fitted without that test, the plane's residual sigma is at most kFlatRatio times the
+/// noise seen in the points' own neighbourhoods (the RMS off the local planes of 20 neighbours,
+/// median over at most kNoiseSample points at a regular stride). A table is nearly as flat over
+/// its whole as over a neighbourhood, its residual being the noise, of which a neighbourhood's
+/// own plane absorbs a part; a fruit's surface bends away from any plane by millimetres while a
+/// neighbourhood of it stays flat to its noise. The two ratios lie an order apart
+/// (docs/pipeline.md, "Support"); the bound sits between them.
+constexpr double kFlatRatio = 5.0;
+constexpr std::size_t kNoiseSample = 2048;
+constexpr std::size_t kNoiseNeighbours = 20;
+
+bool flat_as_its_noise(const PointCloud& cloud, const PlaneParams& plane_params) {
+  PlaneParams relaxed = plane_params;
+  relaxed.max_noise_to_extent = std::numeric_limits<double>::infinity();
+  PlaneResult plane;
+  try {
+    plane = fit_plane(cloud, relaxed);
+  } catch (const Error&) {
+    return false;  // no plane holds the share of points a table would
+  }
+  const KdTree tree(cloud.points);
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / kNoiseSample);
+  std::vector<double> local_rms;
+  Neighbors near;
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    tree.knn(cloud.points[i], kNoiseNeighbours, near);
+    if (near.size() < kNoiseNeighbours) continue;
+    Vec3 mean = Vec3::Zero();
+    for (std::size_t j : near.indices) mean += cloud.points[j];
+    mean /= static_cast<double>(near.size());
+    Mat3 scatter = Mat3::Zero();
+    for (std::size_t j : near.indices) {
+      const Vec3 d = cloud.points[j] - mean;
+      scatter += d * d.transpose();
+    }
+    // The smallest eigenvalue of the scatter is the squared residual sum off the best plane.
+    const double smallest = smallest_eigenpair(scatter).smallest;
+    local_rms.push_back(std::sqrt(std::max(0.0, smallest) / static_cast<double>(near.size())));
+  }
+  if (local_rms.empty()) return false;
+  std::nth_element(local_rms.begin(),
+                   local_rms.begin() + static_cast<std::ptrdiff_t>(local_rms.size() / 2),
+                   local_rms.end());
+  return plane.sigma_m <= kFlatRatio * local_rms[local_rms.size() / 2];
+}
+
 /// kAuto's scene: the table's when a placement plane is found with fewer points behind its
 /// noise band than in front of it (a table hides what lies behind it, so only the band's own
 /// tail is there, matched by the tail in front, while a plane on a fruit's face has the fruit
@@ -292,7 +340,13 @@ Scene auto_scene(const PointCloud& cloud, const SegmentParams& params) {
   PlaneResult plane;
   try {
     plane = fit_plane(cloud, params.plane);
-  } catch (const Error&) {
+  } catch (const Error& e) {
+    if (flat_as_its_noise(cloud, params.plane)) {
+      // A table is there, too small for its noise to give a plane: say so, never measure it.
+      throw Error(std::string("segmentation: no placement plane (") + e.what() +
+                  "; the cloud is as flat as its noise: a table too small or too noisy to fit, "
+                  "not a fruit with nothing under it; --support none measures it anyway)");
+    }
     return segment_scene(cloud, with_support(params, Support::kNone));
   }
   const TableBand band(cloud, plane, params);
