@@ -122,16 +122,17 @@ double robust_sigma(const std::vector<Vec3>& points, const std::vector<std::size
   return kMadToSigma * fast_median(r, scratch);
 }
 
-// RANSAC scores its hypotheses on at most this many points, a regular stride through larger
-// clouds (a whole camera frame): an inlier count over 32,768 points gives the inlier fraction
-// to +-0.3% (binomial sd), far finer than rival planes differ, and the refit below uses every
-// point. Clouds up to twice this size are scored whole, so crops keep their exact RANSAC.
-constexpr std::size_t kRansacSample = 32768;
+// Larger clouds (a whole camera frame) are fitted on this many points at a regular stride,
+// and only the final band is applied to every point: 32,768 points give the inlier fraction
+// to +-0.3% (binomial sd) and the plane's normal to a small fraction of its noise over the
+// table's extent, far finer than rival planes differ. Clouds up to twice this size are fitted
+// whole, so crops keep their exact fit.
+constexpr std::size_t kFitSample = 32768;
 
-std::vector<Vec3> ransac_sample(const std::vector<Vec3>& points) {
-  const std::size_t stride = points.size() / kRansacSample;
+std::vector<Vec3> fit_sample(const std::vector<Vec3>& points) {
+  const std::size_t stride = points.size() / kFitSample;
   std::vector<Vec3> sample;
-  sample.reserve(kRansacSample + 1);
+  sample.reserve(kFitSample + 1);
   for (std::size_t i = 0; i < points.size(); i += stride) sample.push_back(points[i]);
   return sample;
 }
@@ -173,18 +174,8 @@ Hypothesis ransac(const std::vector<Vec3>& points, const PlaneParams& params) {
   return best;
 }
 
-}  // namespace
-
-PlaneResult fit_plane(const PointCloud& cloud, const PlaneParams& params) {
-  check_params(params);
-  const std::vector<Vec3>& points = cloud.points;
+PlaneResult fit_points(const std::vector<Vec3>& points, const PlaneParams& params) {
   const std::size_t n = points.size();
-  if (n < 3) throw Error("plane fit: need at least 3 points, got " + std::to_string(n));
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!points[i].allFinite()) {
-      throw Error("plane fit: point " + std::to_string(i) + " has a NaN or infinite coordinate");
-    }
-  }
   // One index buffer of capacity n serves every pass below, first holding all the points.
   std::vector<std::size_t> inliers(n);
   std::iota(inliers.begin(), inliers.end(), std::size_t{0});
@@ -204,8 +195,7 @@ PlaneResult fit_plane(const PointCloud& cloud, const PlaneParams& params) {
   const std::size_t needed = std::max<std::size_t>(
       params.min_inliers,
       static_cast<std::size_t>(std::ceil(params.min_inlier_fraction * static_cast<double>(n))));
-  const Hypothesis start =
-      n > 2 * kRansacSample ? ransac(ransac_sample(points), params) : ransac(points, params);
+  const Hypothesis start = ransac(points, params);
   if (start.inliers < 3) throw Error("plane fit: no 3 points span a plane");
 
   PlaneResult result;
@@ -250,6 +240,24 @@ PlaneResult fit_plane(const PointCloud& cloud, const PlaneParams& params) {
   result.plane = plane;
   result.sigma_m = sigma;
   result.threshold_m = threshold;
+  return result;
+}
+
+}  // namespace
+
+PlaneResult fit_plane(const PointCloud& cloud, const PlaneParams& params) {
+  check_params(params);
+  const std::vector<Vec3>& points = cloud.points;
+  const std::size_t n = points.size();
+  if (n < 3) throw Error("plane fit: need at least 3 points, got " + std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!points[i].allFinite()) {
+      throw Error("plane fit: point " + std::to_string(i) + " has a NaN or infinite coordinate");
+    }
+  }
+  if (n <= 2 * kFitSample) return fit_points(points, params);
+  PlaneResult result = fit_points(fit_sample(points), params);
+  within(points, result.plane, result.threshold_m, result.inliers);
   return result;
 }
 

@@ -121,20 +121,24 @@ class TableBand {
  public:
   TableBand(const PointCloud& cloud, const PlaneResult& plane, const SegmentParams& params)
       : plane_(plane.plane), k_(params.margin_sigma), floor_(params.margin_floor_m) {
-    std::vector<double> z;
-    z.reserve(plane.inliers.size());
-    for (std::size_t i : plane.inliers) z.push_back(cloud.points[i].z());
-    if (z.empty()) return;
-    z_ref_ = median_of(z);
-    std::vector<double> r;
-    r.reserve(z.size());
-    for (std::size_t i : plane.inliers) {
-      r.push_back(plane_.signed_distance_m(cloud.points[i]) / growth(cloud.points[i].z()));
+    if (plane.inliers.empty()) return;
+    // The statistics over at most kBandSample inliers at a regular stride: a median of that
+    // many settles to a fraction of a percent, and a frame's table has a million.
+    constexpr std::size_t kBandSample = 65536;
+    const std::size_t stride = std::max<std::size_t>(1, plane.inliers.size() / kBandSample);
+    std::vector<double> z, r;
+    for (std::size_t k = 0; k < plane.inliers.size(); k += stride) {
+      z.push_back(cloud.points[plane.inliers[k]].z());
     }
-    const double centre = median_of(r);
+    z_ref_ = median_in_place(z);
+    for (std::size_t k = 0; k < plane.inliers.size(); k += stride) {
+      const Vec3& p = cloud.points[plane.inliers[k]];
+      r.push_back(plane_.signed_distance_m(p) / growth(p.z()));
+    }
+    const double centre = median_in_place(r);
     for (double& v : r) v = std::abs(v - centre);
     constexpr double kMadToSigma = 1.4826;  // 1 / Phi^-1(3/4)
-    sigma_n_ = kMadToSigma * median_of(r);
+    sigma_n_ = kMadToSigma * median_in_place(r);
   }
 
   /// The band's half-width at point p's depth.
@@ -146,7 +150,7 @@ class TableBand {
 
  private:
   double growth(double z) const { return z_ref_ > 0 ? (z / z_ref_) * (z / z_ref_) : 1.0; }
-  static double median_of(std::vector<double> v) {
+  static double median_in_place(std::vector<double>& v) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v[v.size() / 2];
   }
@@ -159,7 +163,9 @@ class TableBand {
 /// What every object's segmentation shares: the plane, the filters' survivors, their
 /// neighbour lists and planes, and the clusters.
 struct Scene {
-  SegmentResult shared;                    ///< plane, counts up to the filters, margin
+  SegmentResult shared;                    ///< plane (its inlier list moved out), counts up to
+                                           ///< the filters, margin
+  std::vector<std::size_t> plane_inliers;  ///< the plane's inliers, held once for the scene
   std::vector<std::size_t> above;          ///< input indices above the plane (thinned)
   NeighborLists above_neighbors;           ///< one search over `above`
   std::vector<std::size_t> sor_kept_rows;  ///< rows of `above` the outlier filter kept
@@ -173,13 +179,13 @@ struct Scene {
 /// The scene on the table `plane` (fitted here when null), or with no table for
 /// Support::kNone; kAuto is decided by the callers.
 Scene segment_scene(const PointCloud& cloud, const SegmentParams& params,
-                    const PlaneResult* plane = nullptr) {
+                    PlaneResult* plane = nullptr) {
   Scene scene;
   SegmentResult& result = scene.shared;
   result.points.input = cloud.size();
   result.on_table = params.support != Support::kNone;
   if (result.on_table && plane) {
-    result.plane = *plane;
+    result.plane = std::move(*plane);
   } else if (result.on_table) {
     try {
       result.plane = fit_plane(cloud, params.plane);
@@ -201,6 +207,8 @@ Scene segment_scene(const PointCloud& cloud, const SegmentParams& params,
     above.resize(cloud.size());
     for (std::size_t i = 0; i < cloud.size(); ++i) above[i] = i;
   }
+  scene.plane_inliers = std::move(result.plane.inliers);  // held once, not once per object
+  result.plane.inliers.clear();
   result.points.above = above.size();
   if (params.thin_cell_m > 0.0 && !above.empty()) {
     // One point per cell before the neighbourhood stages: their cost follows the point
@@ -383,7 +391,7 @@ bool table_surrounds(const PointCloud& cloud, const Scene& scene,
     y1 = std::max(y1, p.y() / p.z());
   }
   std::array<std::size_t, 4> sides{};  // left, right, above, below in the image
-  for (std::size_t i : scene.shared.plane.inliers) {
+  for (std::size_t i : scene.plane_inliers) {
     const Vec3& p = cloud.points[i];
     if (!(p.z() > 0)) continue;
     const double x = p.x() / p.z(), y = p.y() / p.z();
@@ -469,6 +477,7 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
   }
   SegmentResult result = extract_object(cloud, scene, params, best, members);
   result.fruit_ray_distance_m = ray_distance_m(scene.kept_cloud, members, ray);
+  result.plane.inliers = std::move(scene.plane_inliers);
   return result;
 }
 
