@@ -110,46 +110,79 @@ std::vector<LocalPlane> fruit_planes(const std::vector<Vec3>& fruit,
   return planes;
 }
 
-/// The table's noise band at each depth. Depth cameras that triangulate (structured light as
-/// the SR300, active stereo as the D400) have depth noise growing as z^2, so on a tilted table
-/// seen from 0.4 to 1.2 m it grows ninefold: one band for all depths would let the far table
-/// through as objects. The band is margin_sigma sigma_n (z / z_ref)^2, floored at
-/// margin_floor_m, where z_ref is the inliers' median depth and sigma_n the robust sigma
-/// (1.4826 MAD) of their residuals divided by (z / z_ref)^2: at one depth, as a top-down view
-/// has it, it is the plane's own sigma.
+/// The table's noise band at each depth, as measured on the table itself. A depth camera's
+/// noise grows with distance (along the ray as z^2 for the triangulating SR300 and D400; across
+/// a tilted table, the incidence changes that), so on a table seen from 0.4 to 1.2 m it grows
+/// several-fold and one band for all depths lets the near or far table through as objects.
+/// The inliers (at most kBandSample at a regular stride) are sorted by depth into kDepthBins
+/// equal groups; each group's robust sigma (1.4826 MAD of its residuals) gives a point of
+/// log sigma against log z, and a least-squares line through them the law
+/// sigma(z) = sigma_ref (z / z_ref)^p, with z_ref the median depth and p kept within
+/// [0, kMaxExponent]. When the inliers span less than kMinDepthSpan in log depth (a table seen
+/// square-on lies at one depth) the law is flat: p = 0, sigma_ref the whole set's sigma, the
+/// plane's own. The band is margin_sigma sigma(z), floored at margin_floor_m.
 class TableBand {
  public:
   TableBand(const PointCloud& cloud, const PlaneResult& plane, const SegmentParams& params)
       : plane_(plane.plane), k_(params.margin_sigma), floor_(params.margin_floor_m) {
     if (plane.inliers.empty()) return;
-    // The statistics over at most kBandSample inliers at a regular stride: a median of that
-    // many settles to a fraction of a percent, and a frame's table has a million.
+    // A median of this many settles to a fraction of a percent; a frame's table has a million.
     constexpr std::size_t kBandSample = 65536;
     const std::size_t stride = std::max<std::size_t>(1, plane.inliers.size() / kBandSample);
-    std::vector<double> z, r;
-    for (std::size_t k = 0; k < plane.inliers.size(); k += stride) {
-      z.push_back(cloud.points[plane.inliers[k]].z());
-    }
-    z_ref_ = median_in_place(z);
+    std::vector<std::pair<double, double>> zr;  // depth, residual
     for (std::size_t k = 0; k < plane.inliers.size(); k += stride) {
       const Vec3& p = cloud.points[plane.inliers[k]];
-      r.push_back(plane_.signed_distance_m(p) / growth(p.z()));
+      zr.emplace_back(p.z(), plane_.signed_distance_m(p));
     }
-    const double centre = median_in_place(r);
-    for (double& v : r) v = std::abs(v - centre);
-    constexpr double kMadToSigma = 1.4826;  // 1 / Phi^-1(3/4)
-    sigma_n_ = kMadToSigma * median_in_place(r);
+    std::sort(zr.begin(), zr.end());
+    z_ref_ = zr[zr.size() / 2].first;
+    sigma_ref_ = robust_sigma(zr, 0, zr.size());
+    constexpr double kMinDepthSpan = 0.1;  // log units: the nearest and farthest tenth of the
+                                           // inliers 10% apart in depth
+    constexpr std::size_t kDepthBins = 8, kMinBinPoints = 200;
+    const std::size_t per_bin = zr.size() / kDepthBins;
+    const double span =
+        std::log(zr[zr.size() - 1 - zr.size() / 10].first / zr[zr.size() / 10].first);
+    if (per_bin < kMinBinPoints || !(span >= kMinDepthSpan) || !(zr.front().first > 0)) return;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t b = 0; b < kDepthBins; ++b) {
+      const std::size_t begin = b * per_bin, end = begin + per_bin;
+      const double x = std::log(zr[(begin + end) / 2].first / z_ref_);
+      const double y = std::log(std::max(robust_sigma(zr, begin, end), 1e-12));
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double n = kDepthBins;
+    const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    constexpr double kMaxExponent = 3.0;  // beyond any camera's law: a bound on a noisy fit
+    exponent_ = std::clamp(std::isfinite(slope) ? slope : 0.0, 0.0, kMaxExponent);
+    sigma_ref_ = std::exp((sy - exponent_ * sx) / n);  // the line's value at z_ref
   }
 
   /// The band's half-width at point p's depth.
-  double margin_m(const Vec3& p) const { return std::max(k_ * sigma_n_ * growth(p.z()), floor_); }
+  double margin_m(const Vec3& p) const { return std::max(k_ * sigma_ref_ * growth(p.z()), floor_); }
   /// At the reference depth: SegmentResult::margin_m.
-  double reference_margin_m() const { return std::max(k_ * sigma_n_, floor_); }
+  double reference_margin_m() const { return std::max(k_ * sigma_ref_, floor_); }
   bool above(const Vec3& p) const { return plane_.signed_distance_m(p) > margin_m(p); }
   bool behind(const Vec3& p) const { return plane_.signed_distance_m(p) < -margin_m(p); }
 
  private:
-  double growth(double z) const { return z_ref_ > 0 ? (z / z_ref_) * (z / z_ref_) : 1.0; }
+  double growth(double z) const {
+    return exponent_ == 0.0 || !(z > 0) ? 1.0 : std::pow(z / z_ref_, exponent_);
+  }
+  /// 1.4826 MAD of the residuals of zr[begin, end).
+  static double robust_sigma(const std::vector<std::pair<double, double>>& zr, std::size_t begin,
+                             std::size_t end) {
+    std::vector<double> r;
+    r.reserve(end - begin);
+    for (std::size_t i = begin; i < end; ++i) r.push_back(zr[i].second);
+    const double centre = median_in_place(r);
+    for (double& v : r) v = std::abs(v - centre);
+    constexpr double kMadToSigma = 1.4826;  // 1 / Phi^-1(3/4)
+    return kMadToSigma * median_in_place(r);
+  }
   static double median_in_place(std::vector<double>& v) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v[v.size() / 2];
@@ -157,7 +190,7 @@ class TableBand {
 
   Plane plane_;
   double k_, floor_;
-  double z_ref_ = 0, sigma_n_ = 0;
+  double z_ref_ = 0, sigma_ref_ = 0, exponent_ = 0;
 };
 
 /// What every object's segmentation shares: the plane, the filters' survivors, their
