@@ -333,7 +333,7 @@ SegmentParams with_support(SegmentParams params, Support support) {
 /// own plane absorbs a part; a fruit's surface bends away from any plane by millimetres while a
 /// neighbourhood of it stays flat to its noise. The two ratios lie an order apart
 /// (docs/pipeline.md, "Support"); the bound sits between them.
-constexpr double kFlatRatio = 5.0;
+constexpr double kFlatRatio = 3.0;
 constexpr std::size_t kNoiseSample = 2048;
 constexpr std::size_t kNoiseNeighbours = 20;
 
