@@ -20,6 +20,7 @@ struct BatchOptions {
   PipelineOptions pipeline;
   std::string out;
   int jobs = 1;
+  bool all = false;
   bool json = false;
 };
 
@@ -34,6 +35,7 @@ void run_batch_command(const BatchOptions& o) {
   BatchParams params;
   params.estimate = estimate_params(o.pipeline);
   params.jobs = o.jobs;
+  params.all_objects = o.all;
   const Manifest manifest = read_manifest(o.manifest);
   std::vector<std::filesystem::path> files;
   for (const ManifestRow& row : manifest.rows) files.push_back(row.file);
@@ -44,7 +46,7 @@ void run_batch_command(const BatchOptions& o) {
   const auto outcomes = run_batch(files, params, [&](std::size_t done, std::size_t total) {
     if (done % step == 0 || done == total) std::cerr << "batch: " << done << "/" << total << "\n";
   });
-  write_csv(o.out, batch_results_table(manifest, outcomes));
+  write_csv(o.out, batch_results_table(manifest, outcomes, o.all));
 
   std::size_t errors = 0;
   std::vector<double> ms;
@@ -75,6 +77,8 @@ void register_batch(CLI::App& root) {
   add_pipeline_options(*cmd, o->pipeline);
   cmd->add_option("--out", o->out, "Results CSV to write")->required();
   cmd->add_option("--jobs", o->jobs, "Worker threads (default 1)")->check(CLI::Range(1, 256));
+  cmd->add_flag("--all", o->all,
+                "Every object of each view, one row each (column object_id, 0 the largest)");
   cmd->add_flag("--json", o->json, "Print the summary as one JSON object");
   cmd->callback([o] { run_batch_command(*o); });
 }

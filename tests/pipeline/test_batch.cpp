@@ -5,6 +5,7 @@
 
 #include "analytic_scan.hpp"
 #include "fruitmesh/core/cloud_io.hpp"
+#include "fruitmesh/core/dataset.hpp"
 #include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/pipeline/batch.hpp"
 #include "fruitmesh/weight/calibration.hpp"
@@ -39,6 +40,37 @@ TEST(Batch, AFailedSampleIsARowAndTheRunGoesOn) {
     EXPECT_EQ(set.features.size(), 1u);
     EXPECT_EQ(set.skipped_errors, 2u);
   }
+}
+
+TEST(Batch, AllObjectsGivesOneRowPerObject) {
+  test::TempDir dir;
+  // Two analytic fruit 60 mm apart on one table: the left one's scan with the right one's
+  // fruit points added (table points lie at z = table_z exactly).
+  test::AnalyticScene left, right;
+  left.centre_offset_m = Vec3(-0.03, 0, 0);
+  right.centre_offset_m = Vec3(0.03, 0, 0);
+  right.semi_axes_m = Vec3(0.012, 0.012, 0.012);
+  PointCloud both = test::analytic_scan(left);
+  for (const Vec3& p : test::analytic_scan(right).points) {
+    if (p.z() < right.table_z_m - 1e-9) both.points.push_back(p);
+  }
+  write_cloud(dir / "two.ply", both);
+  test::write_text(dir / "broken.ply", "ply\nformat ascii 1.0\nelement vertex 9\n");
+  test::write_text(dir / "m.csv", "file,mass_g\ntwo.ply,30\nbroken.ply,17\n");
+  const Manifest manifest = read_manifest(dir / "m.csv");
+  BatchParams params;
+  params.all_objects = true;
+  const auto outcomes = run_batch({manifest.rows[0].file, manifest.rows[1].file}, params);
+  ASSERT_TRUE(outcomes[0].ok) << outcomes[0].error;
+  EXPECT_GE(outcomes[0].objects.size(), 2u);
+  const CsvTable table = batch_results_table(manifest, outcomes, true);
+  ASSERT_EQ(table.rows.size(), outcomes[0].objects.size() + 1);
+  const int id = table.column("object_id"), status = table.column("status");
+  ASSERT_GE(id, 0);
+  EXPECT_EQ(table.rows[0][id], "0");
+  EXPECT_EQ(table.rows[1][id], "1");
+  EXPECT_EQ(table.rows.back()[id], "");  // the broken view: one error row
+  EXPECT_EQ(table.rows.back()[status], "error");
 }
 
 TEST(Batch, DepthPngViewsLoadWithTheirSidecarIntrinsics) {

@@ -24,11 +24,15 @@ std::string format_number(double value) {
   return buffer;
 }
 
-SampleOutcome run_sample(const std::filesystem::path& file, const EstimateParams& params) {
+SampleOutcome run_sample(const std::filesystem::path& file, const BatchParams& params) {
   const auto start = std::chrono::steady_clock::now();
   SampleOutcome outcome;
   try {
-    outcome.result = estimate_fruit(load_view(file), params);
+    if (params.all_objects) {
+      outcome.objects = estimate_objects(load_view(file), params.estimate).objects;
+    } else {
+      outcome.result = estimate_fruit(load_view(file), params.estimate);
+    }
     outcome.ok = true;
   } catch (const Error& e) {
     outcome.error = e.what();
@@ -64,7 +68,7 @@ std::vector<SampleOutcome> run_batch(
   std::mutex progress_mutex;
   std::size_t done = 0;
   const auto one = [&](std::size_t i) {
-    outcomes[i] = run_sample(files[i], params.estimate);
+    outcomes[i] = run_sample(files[i], params);
     if (progress) {
       const std::lock_guard<std::mutex> lock(progress_mutex);
       progress(++done, files.size());
@@ -79,33 +83,61 @@ std::vector<SampleOutcome> run_batch(
   return outcomes;
 }
 
-CsvTable batch_results_table(const Manifest& manifest, const std::vector<SampleOutcome>& outcomes) {
+namespace {
+
+/// The result columns of one estimate (DESIGN.md's order, then fruit_height_m and shape).
+void append_result(std::vector<std::string>& row, const EstimateResult& r, double ms) {
+  const FruitFeatures& f = r.features;
+  std::string shape;
+  for (double v : f.shape) shape += (shape.empty() ? "" : ";") + format_number(v);
+  for (double v : {f.volume_cm3, f.depth_m, f.aabb_x_m, f.aabb_y_m, f.aabb_z_m, r.z_plane_m}) {
+    row.push_back(format_number(v));
+  }
+  row.insert(row.end(), {r.watertight ? "true" : "false", "ok", "", format_number(ms),
+                         format_number(f.height_m), shape});
+}
+
+void append_error(std::vector<std::string>& row, const std::string& error, double ms) {
+  row.insert(row.end(),
+             {"", "", "", "", "", "", "false", "error", error, format_number(ms), "", ""});
+}
+
+}  // namespace
+
+CsvTable batch_results_table(const Manifest& manifest, const std::vector<SampleOutcome>& outcomes,
+                             bool per_object) {
   if (manifest.rows.size() != outcomes.size()) throw Error("results and manifest differ in length");
   CsvTable table;
   table.header = manifest.header;
+  if (per_object) table.header.emplace_back("object_id");
   for (const char* column :
        {"volume_cm3_est", "depth_m", "aabb_x_m", "aabb_y_m", "aabb_z_m", "z_plane_m", "watertight",
         "status", "error", "ms", "fruit_height_m", "shape"}) {
     table.header.emplace_back(column);
   }
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
-    std::vector<std::string> row = manifest.rows[i].fields;
     const SampleOutcome& o = outcomes[i];
-    const FruitFeatures& f = o.result.features;
-    if (o.ok) {
-      std::string shape;
-      for (double v : f.shape) shape += (shape.empty() ? "" : ";") + format_number(v);
-      for (double v :
-           {f.volume_cm3, f.depth_m, f.aabb_x_m, f.aabb_y_m, f.aabb_z_m, o.result.z_plane_m}) {
-        row.push_back(format_number(v));
+    if (!per_object || !o.ok) {
+      std::vector<std::string> row = manifest.rows[i].fields;
+      if (per_object) row.emplace_back();
+      if (o.ok) {
+        append_result(row, o.result, o.ms);
+      } else {
+        append_error(row, o.error, o.ms);
       }
-      row.insert(row.end(), {o.result.watertight ? "true" : "false", "ok", "", format_number(o.ms),
-                             format_number(f.height_m), shape});
-    } else {
-      row.insert(row.end(),
-                 {"", "", "", "", "", "", "false", "error", o.error, format_number(o.ms), "", ""});
+      table.rows.push_back(std::move(row));
+      continue;
     }
-    table.rows.push_back(std::move(row));
+    for (std::size_t id = 0; id < o.objects.size(); ++id) {
+      std::vector<std::string> row = manifest.rows[i].fields;
+      row.push_back(std::to_string(id));
+      if (o.objects[id].ok) {
+        append_result(row, o.objects[id].result, o.ms);
+      } else {
+        append_error(row, o.objects[id].error, o.ms);
+      }
+      table.rows.push_back(std::move(row));
+    }
   }
   return table;
 }
