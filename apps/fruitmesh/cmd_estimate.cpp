@@ -151,6 +151,10 @@ Json bbox_json(const LoadedInput& in, const std::vector<std::size_t>& fruit_indi
   return Json::array({u0, v0, u1, v1});
 }
 
+Json points_json(const SegmentCounts& points) {
+  return {{"input", points.input}, {"plane", points.plane}, {"fruit", points.fruit}};
+}
+
 /// Every key of one fruit's JSON (DESIGN.md's estimate contract).
 Json fruit_json(const EstimateOptions& o, const EstimateResult& result,
                 const std::optional<WeightModel>& model, const std::optional<double>& weight_g) {
@@ -163,9 +167,7 @@ Json fruit_json(const EstimateOptions& o, const EstimateResult& result,
   j["aabb_m"] = {{"min", vec_json(result.aabb_min)}, {"max", vec_json(result.aabb_max)}};
   j["watertight"] = result.watertight;
   j["method"] = o.pipeline.method;
-  j["points"] = {{"input", result.points.input},
-                 {"plane", result.points.plane},
-                 {"fruit", result.points.fruit}};
+  j["points"] = points_json(result.points);
   j["model"] = model ? Json(weight_model_name(model->kind)) : Json(nullptr);
   j["completion"] = {{"iterations", result.completion_iterations},
                      {"converged", result.completion_converged},
@@ -218,8 +220,7 @@ void run_estimate_all(const EstimateOptions& o, const LoadedInput& in, const Est
       j["volume_cm3"] = nullptr;
       j["weight_g"] = nullptr;
       j["error"] = object.error;
-      j["points"] = {
-          {"input", r.points.input}, {"plane", r.points.plane}, {"fruit", r.points.fruit}};
+      j["points"] = points_json(r.points);
       j["centroid_m"] = vec_json(r.centroid_camera);
     }
     j["id"] = id;

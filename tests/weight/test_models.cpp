@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/dataset.hpp"
+#include "fruitmesh/core/error.hpp"
 #include "fruitmesh/weight/evaluation.hpp"
 #include "fruitmesh/weight/models.hpp"
 #include "test_support.hpp"

@@ -14,6 +14,11 @@
 namespace fruitmesh {
 namespace {
 
+/// Sample i of a 16-bit grey PNG image: PNG stores samples big-endian.
+std::uint16_t sample16(const PngImage& image, std::size_t i) {
+  return static_cast<std::uint16_t>(image.bytes[2 * i] << 8 | image.bytes[2 * i + 1]);
+}
+
 constexpr std::uint32_t kMaxSide = 16384;  ///< no depth camera comes near this many pixels a side
 
 /// zlib's fastest level, rows Sub-filtered, run-length strategy: OpenCV's default, with which
@@ -99,8 +104,8 @@ DepthImage decode_depth_png(std::string_view png_bytes, const Intrinsics& intrin
   depth.intrinsics.width = image.width;
   depth.intrinsics.height = image.height;
   depth.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
-  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {  // PNG samples are big-endian
-    depth.pixels[i] = static_cast<std::uint16_t>(image.bytes[2 * i] << 8 | image.bytes[2 * i + 1]);
+  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
+    depth.pixels[i] = sample16(image, i);
   }
   return depth;
 }
@@ -184,10 +189,7 @@ LabelImage read_label_image(const std::filesystem::path& png) {
   out.height = image.height;
   out.labels.resize(static_cast<std::size_t>(image.width) * image.height);
   for (std::size_t i = 0; i < out.labels.size(); ++i) {
-    out.labels[i] =
-        image.bit_depth == 8
-            ? image.bytes[i]
-            : static_cast<std::uint16_t>(image.bytes[2 * i] << 8 | image.bytes[2 * i + 1]);
+    out.labels[i] = image.bit_depth == 8 ? image.bytes[i] : sample16(image, i);
   }
   return out;
 }

@@ -247,6 +247,14 @@ Intrinsics from_realsense(const Json& json, const std::string& name) {
   return in;
 }
 
+/// ROS's distortion: `distortion_model` names the model of `coeffs`; none without them.
+void set_ros_distortion(Intrinsics& in, const Json& json, const std::vector<double>& coeffs,
+                        const std::string& name) {
+  const Json model = json.contains("distortion_model") ? json["distortion_model"] : Json("");
+  set_distortion(in, coeffs.empty() ? Distortion::kNone : distortion_from(model, name), coeffs,
+                 name);
+}
+
 /// ROS CameraInfo: `K`/`D` (ROS 1) or `k`/`d` (ROS 2).
 Intrinsics from_ros(const Json& json, const std::string& name) {
   Intrinsics in;
@@ -259,9 +267,7 @@ Intrinsics from_ros(const Json& json, const std::string& name) {
   in.metres_per_unit = metres_per_unit(json, name, 0.001);
   const std::vector<double> coeffs =
       json.contains(D) ? numbers_at(json, D, name, {0, 4, 5, 8}) : std::vector<double>{};
-  const Json model = json.contains("distortion_model") ? json["distortion_model"] : Json("");
-  set_distortion(in, coeffs.empty() ? Distortion::kNone : distortion_from(model, name), coeffs,
-                 name);
+  set_ros_distortion(in, json, coeffs, name);
   return in;
 }
 
@@ -284,9 +290,7 @@ Intrinsics from_ros_calibration(const Json& json, const std::string& name) {
   if (json.contains("distortion_coefficients")) {
     coeffs = numbers_at(data("distortion_coefficients"), "data", name, {0, 4, 5, 8});
   }
-  const Json model = json.contains("distortion_model") ? json["distortion_model"] : Json("");
-  set_distortion(in, coeffs.empty() ? Distortion::kNone : distortion_from(model, name), coeffs,
-                 name);
+  set_ros_distortion(in, json, coeffs, name);
   return in;
 }
 

@@ -19,8 +19,9 @@ struct Line {
   std::string_view text;   ///< without indentation, comment and trailing blanks
 };
 
-/// A comment starts at '#' at the line's start or after a blank, outside quotes.
-std::string_view strip_comment(std::string_view s) {
+/// The first position in `s` outside single or double quotes where `at(s, i)` holds, or npos.
+template <typename Predicate>
+std::size_t find_unquoted(std::string_view s, Predicate at) {
   char quote = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const char c = s[i];
@@ -28,11 +29,18 @@ std::string_view strip_comment(std::string_view s) {
       if (c == quote) quote = 0;
     } else if (c == '"' || c == '\'') {
       quote = c;
-    } else if (c == '#' && (i == 0 || s[i - 1] == ' ' || s[i - 1] == '\t')) {
-      return s.substr(0, i);
+    } else if (at(s, i)) {
+      return i;
     }
   }
-  return s;
+  return std::string_view::npos;
+}
+
+/// A comment starts at '#' at the line's start or after a blank, outside quotes.
+std::string_view strip_comment(std::string_view s) {
+  return s.substr(0, find_unquoted(s, [](std::string_view t, std::size_t i) {
+                    return t[i] == '#' && (i == 0 || t[i - 1] == ' ' || t[i - 1] == '\t');
+                  }));
 }
 
 std::string_view trim(std::string_view s) {
@@ -123,18 +131,9 @@ class Parser {
   /// Where a mapping key ends: the first ':' followed by a blank or the line's end, outside
   /// quotes.
   static std::size_t key_end(std::string_view text) {
-    char quote = 0;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      const char c = text[i];
-      if (quote) {
-        if (c == quote) quote = 0;
-      } else if (c == '"' || c == '\'') {
-        quote = c;
-      } else if (c == ':' && (i + 1 == text.size() || text[i + 1] == ' ')) {
-        return i;
-      }
-    }
-    return std::string_view::npos;
+    return find_unquoted(text, [](std::string_view t, std::size_t i) {
+      return t[i] == ':' && (i + 1 == t.size() || t[i + 1] == ' ');
+    });
   }
 
   std::string unquote(std::string_view s, std::size_t line) const {

@@ -117,10 +117,14 @@ namespace {
 /// touches nothing (a metre is beyond any fruit).
 constexpr double kViewingPlaneBehindM = 1.0;
 
+Vec3 centroid_of(const PointCloud& cloud) {
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& p : cloud.points) sum += p;
+  return sum / static_cast<double>(cloud.size());
+}
+
 Plane viewing_plane(const PointCloud& fruit) {
-  Vec3 centroid = Vec3::Zero();
-  for (const Vec3& p : fruit.points) centroid += p;
-  centroid /= static_cast<double>(fruit.size());
+  const Vec3 centroid = centroid_of(fruit);
   const Vec3 ray = centroid.normalized();
   Plane plane;
   plane.normal = -ray;  // toward the camera, as fit_plane orients a table
@@ -248,9 +252,7 @@ SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimatePar
       object.error = e.what();
       object.result.points = segment.points;
       object.result.fruit_indices = segment.fruit_indices;
-      Vec3 centroid = Vec3::Zero();
-      for (const Vec3& p : segment.fruit.points) centroid += p;
-      object.result.centroid_camera = centroid / static_cast<double>(segment.fruit.size());
+      object.result.centroid_camera = centroid_of(segment.fruit);
     }
     scene.objects.push_back(std::move(object));
   }

@@ -14,9 +14,6 @@
 namespace fruitmesh {
 namespace {
 
-// 1 / Phi^-1(3/4): turns the median absolute deviation of Gaussian data into its sigma.
-constexpr double kMadToSigma = 1.4826;
-
 // Points whose second-largest spread is below this fraction of the largest are collinear (or
 // coincident): no plane is defined, whatever RANSAC would return.
 constexpr double kCollinearSpreadRatio = 1e-6;

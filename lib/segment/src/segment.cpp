@@ -12,6 +12,7 @@
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/normals.hpp"
 #include "fruitmesh/core/voxel.hpp"
+#include "stats.hpp"
 
 namespace fruitmesh {
 
@@ -67,10 +68,6 @@ Vec3 median_viewing_ray(const PointCloud& cloud) {
     ys.push_back(p.y() / p.z());
   }
   if (xs.empty()) return Vec3::UnitZ();
-  const auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   return Vec3(median(xs), median(ys), 1.0).normalized();
 }
 
@@ -135,7 +132,7 @@ class TableBand {
       zr.emplace_back(p.z(), plane_.signed_distance_m(p));
     }
     std::sort(zr.begin(), zr.end());
-    z_ref_ = zr[zr.size() / 2].first;
+    z_ref_ = zr[zr.size() / 2].first;  // sorted: the upper median
     sigma_ref_ = robust_sigma(zr, 0, zr.size());
     constexpr double kMinDepthSpan = 0.1;  // log units: the nearest and farthest tenth of the
                                            // inliers 10% apart in depth
@@ -172,20 +169,13 @@ class TableBand {
   double growth(double z) const {
     return exponent_ == 0.0 || !(z > 0) ? 1.0 : std::pow(z / z_ref_, exponent_);
   }
-  /// 1.4826 MAD of the residuals of zr[begin, end).
+  /// The robust sigma of the residuals of zr[begin, end).
   static double robust_sigma(const std::vector<std::pair<double, double>>& zr, std::size_t begin,
                              std::size_t end) {
     std::vector<double> r;
     r.reserve(end - begin);
     for (std::size_t i = begin; i < end; ++i) r.push_back(zr[i].second);
-    const double centre = median_in_place(r);
-    for (double& v : r) v = std::abs(v - centre);
-    constexpr double kMadToSigma = 1.4826;  // 1 / Phi^-1(3/4)
-    return kMadToSigma * median_in_place(r);
-  }
-  static double median_in_place(std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
+    return fruitmesh::robust_sigma(r);
   }
 
   Plane plane_;
@@ -209,37 +199,57 @@ struct Scene {
   ClusterResult clusters;                  ///< over kept_cloud, largest first
 };
 
-/// The scene on the table `plane` (fitted here when null), or with no table for
+/// A table's plane and, from one pass over the cloud in its noise band, the points in front
+/// of the band and the count behind it (auto's test).
+struct TableCut {
+  PlaneResult plane;
+  double margin_m = 0;             ///< the band at the reference depth
+  std::vector<std::size_t> above;  ///< input indices in front of the band, increasing
+  std::size_t behind = 0;          ///< points behind it
+};
+
+TableCut cut_at_table(const PointCloud& cloud, PlaneResult plane, const SegmentParams& params) {
+  TableCut cut;
+  // The fruit side is the camera side: the plane normal points to the camera (d > 0).
+  const TableBand band(cloud, plane, params);
+  cut.margin_m = band.reference_margin_m();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (band.above(cloud.points[i])) {
+      cut.above.push_back(i);
+    } else {
+      cut.behind += band.behind(cloud.points[i]);
+    }
+  }
+  cut.plane = std::move(plane);
+  return cut;
+}
+
+/// The scene on the table `cut` (fitted and cut here when null), or with no table for
 /// Support::kNone; kAuto is decided by the callers.
-Scene segment_scene(const PointCloud& cloud, const SegmentParams& params,
-                    PlaneResult* plane = nullptr) {
+Scene segment_scene(const PointCloud& cloud, const SegmentParams& params, TableCut* cut = nullptr) {
   Scene scene;
   SegmentResult& result = scene.shared;
   result.points.input = cloud.size();
   result.on_table = params.support != Support::kNone;
-  if (result.on_table && plane) {
-    result.plane = std::move(*plane);
-  } else if (result.on_table) {
-    try {
-      result.plane = fit_plane(cloud, params.plane);
-    } catch (const Error& e) {
-      throw Error(std::string("segmentation: no placement plane (") + e.what() + ")");
-    }
-  }
-  result.points.plane = result.plane.inliers.size();
-
   std::vector<std::size_t>& above = scene.above;
   if (result.on_table) {
-    // The fruit side is the camera side: the plane normal points to the camera (d > 0).
-    const TableBand band(cloud, result.plane, params);
-    result.margin_m = band.reference_margin_m();
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (band.above(cloud.points[i])) above.push_back(i);
+    TableCut own;
+    if (!cut) {
+      try {
+        own = cut_at_table(cloud, fit_plane(cloud, params.plane), params);
+      } catch (const Error& e) {
+        throw Error(std::string("segmentation: no placement plane (") + e.what() + ")");
+      }
+      cut = &own;
     }
+    result.plane = std::move(cut->plane);
+    result.margin_m = cut->margin_m;
+    above = std::move(cut->above);
   } else {
     above.resize(cloud.size());
     for (std::size_t i = 0; i < cloud.size(); ++i) above[i] = i;
   }
+  result.points.plane = result.plane.inliers.size();
   scene.plane_inliers = std::move(result.plane.inliers);  // held once, not once per object
   result.plane.inliers.clear();
   result.points.above = above.size();
@@ -353,23 +363,13 @@ bool flat_as_its_noise(const PointCloud& cloud, const PlaneParams& plane_params)
   for (std::size_t i = 0; i < cloud.size(); i += stride) {
     tree.knn(cloud.points[i], kNoiseNeighbours, near);
     if (near.size() < kNoiseNeighbours) continue;
-    Vec3 mean = Vec3::Zero();
-    for (std::size_t j : near.indices) mean += cloud.points[j];
-    mean /= static_cast<double>(near.size());
-    Mat3 scatter = Mat3::Zero();
-    for (std::size_t j : near.indices) {
-      const Vec3 d = cloud.points[j] - mean;
-      scatter += d * d.transpose();
-    }
-    // The smallest eigenvalue of the scatter is the squared residual sum off the best plane.
-    const double smallest = smallest_eigenpair(scatter).smallest;
-    local_rms.push_back(std::sqrt(std::max(0.0, smallest) / static_cast<double>(near.size())));
+    // The covariance's smallest eigenvalue is the mean squared residual off the best plane.
+    const double smallest =
+        smallest_eigenpair(covariance(cloud.points, near.indices).matrix).smallest;
+    local_rms.push_back(std::sqrt(std::max(0.0, smallest)));
   }
   if (local_rms.empty()) return false;
-  std::nth_element(local_rms.begin(),
-                   local_rms.begin() + static_cast<std::ptrdiff_t>(local_rms.size() / 2),
-                   local_rms.end());
-  return plane.sigma_m <= kFlatRatio * local_rms[local_rms.size() / 2];
+  return plane.sigma_m <= kFlatRatio * median(local_rms);
 }
 
 /// kAuto's scene: the table's when a placement plane is found with fewer points behind its
@@ -390,16 +390,11 @@ Scene auto_scene(const PointCloud& cloud, const SegmentParams& params) {
     }
     return segment_scene(cloud, with_support(params, Support::kNone));
   }
-  const TableBand band(cloud, plane, params);
-  std::size_t behind = 0, in_front = 0;
-  for (const Vec3& p : cloud.points) {
-    behind += band.behind(p);
-    in_front += band.above(p);
-  }
-  if (behind > in_front) {
+  TableCut cut = cut_at_table(cloud, std::move(plane), params);
+  if (cut.behind > cut.above.size()) {
     return segment_scene(cloud, with_support(params, Support::kNone));
   }
-  return segment_scene(cloud, with_support(params, Support::kTable), &plane);
+  return segment_scene(cloud, with_support(params, Support::kTable), &cut);
 }
 
 /// Plane points a side of the object's image must hold to count as table there: a few pixels'

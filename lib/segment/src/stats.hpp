@@ -2,6 +2,7 @@
 // Small statistics shared by the segment sources (internal header).
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -38,6 +39,9 @@ inline Covariance covariance(const std::vector<Vec3>& points, const std::vector<
   return c;
 }
 
+/// 1 / Phi^-1(3/4): turns the median absolute deviation of Gaussian data into its sigma.
+inline constexpr double kMadToSigma = 1.4826;
+
 /// Median (mean of the two middle values for an even count); reorders `values`.
 inline double median(std::vector<double>& values) {
   if (values.empty()) return 0.0;
@@ -48,6 +52,14 @@ inline double median(std::vector<double>& values) {
   const double lower =
       *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid));
   return 0.5 * (lower + upper);
+}
+
+/// kMadToSigma times the median absolute deviation from the median; reorders `values` and
+/// leaves them as the absolute deviations.
+inline double robust_sigma(std::vector<double>& values) {
+  const double centre = median(values);
+  for (double& v : values) v = std::abs(v - centre);
+  return kMadToSigma * median(values);
 }
 
 }  // namespace fruitmesh

@@ -114,7 +114,8 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
 /// Every object above the plane with at least min_fruit_points points, largest first, each
 /// segmented as segment_fruit segments the fruit (its other_clusters and other_points count
 /// the rest), except that their plane.inliers are left empty (points.plane counts them): a
-/// frame's table holds a million, which each object would copy. Throws as segment_fruit does, "too few fruit points" when no object is that big.
+/// frame's table holds a million, which each object would copy. Throws as segment_fruit does, "too
+/// few fruit points" when no object is that big.
 std::vector<SegmentResult> segment_objects(const PointCloud& cloud,
                                            const SegmentParams& params = {});
 
