@@ -32,6 +32,11 @@ struct ScanOptions {
   std::string heights = "0.25,0.35,0.45";
   std::string rolls = "0:90:15";
   std::string noise = "sr300";
+  double noise_scale = 1.0;
+  double gauss_sigma_mm = 0.5;
+  double gauss_exponent = 2.0;
+  std::string domain = "fixed";
+  double tilt_deg = 0;
   std::uint64_t seed = 1;
   double density = 0;  // unless given: the fruit kind's documented default
   std::string synthetic;
@@ -191,6 +196,19 @@ void check_usage(const ScanOptions& o) {
   }
   if (o.threads < 1) throw Error("scan: --threads must be at least 1");
   if (o.frames < 0) throw Error("scan: --frames must be at least 0");
+  if (!(o.noise_scale >= 0 && std::isfinite(o.noise_scale))) {
+    throw Error("scan: --noise-scale must be a non-negative number");
+  }
+  if (!(o.gauss_sigma_mm >= 0 && std::isfinite(o.gauss_sigma_mm)) ||
+      !(o.gauss_exponent >= 0 && std::isfinite(o.gauss_exponent))) {
+    throw Error("scan: --gauss-sigma-mm and --gauss-exponent must be non-negative numbers");
+  }
+  if (!(o.tilt_deg >= 0 && o.tilt_deg < 90)) throw Error("scan: --tilt must be in [0, 90) degrees");
+  if (o.domain == "random" && (o.noise != "sr300" || o.noise_scale != 1.0 || o.tilt_deg != 0)) {
+    throw Error(
+        "scan: --domain random draws the noise, its scale and the tilt per view; "
+        "leave out --noise, --noise-scale and --tilt");
+  }
 }
 
 void run_scan(const ScanOptions& o) {
@@ -199,7 +217,14 @@ void run_scan(const ScanOptions& o) {
   rig::ScanParams params;
   params.heights_m = parse_list(o.heights, "--heights");
   params.rolls_deg = parse_rolls(o.rolls);
-  params.noise.model = rig::parse_noise_model(o.noise);
+  params.noise = rig::noise_preset(rig::parse_noise_model(o.noise));
+  params.noise.scale = o.noise_scale;
+  if (params.noise.model == rig::NoiseModel::kGauss) {
+    params.noise.axial_sigma_ref_m = o.gauss_sigma_mm * 1e-3;
+    params.noise.axial_exponent = o.gauss_exponent;
+  }
+  params.domain_random = o.domain == "random";
+  params.view_tilt_deg = o.tilt_deg;
   params.seed = o.seed;
   params.render.threads = o.threads;
   params.pile_copies = o.pile;
@@ -217,7 +242,8 @@ void run_scan(const ScanOptions& o) {
   const double views = static_cast<double>(result.views.size());
   if (!o.json) {
     std::cout << o.out << ": " << result.views.size() << " views of " << fruits.size() << " fruit"
-              << (fruits.size() == 1 ? "" : "s") << " (noise " << o.noise << "), "
+              << (fruits.size() == 1 ? "" : "s") << " (noise "
+              << (o.domain == "random" ? "random" : o.noise) << "), "
               << static_cast<double>(result.bytes_written) / 1e6 << " MB; render "
               << result.render_ms / views << " ms/view, total " << total.elapsed_ms() / 1000
               << " s\n";
@@ -227,7 +253,7 @@ void run_scan(const ScanOptions& o) {
   j["out"] = o.out;
   j["views"] = result.views.size();
   j["fruits"] = fruits.size();
-  j["noise"] = o.noise;
+  j["noise"] = o.domain == "random" ? "random" : o.noise;
   j["bytes"] = result.bytes_written;
   j["manifest"] = (std::filesystem::path(o.out) / "manifest.csv").string();
   j["poses"] = (std::filesystem::path(o.out) / "poses.json").string();
@@ -256,7 +282,25 @@ void register_scan(CLI::App& root) {
   cmd->add_option("--rolls", o->rolls, "Camera rolls, deg: START:STOP:STEP or a comma list")
       ->capture_default_str();
   cmd->add_option("--noise", o->noise, "Sensor noise model")
-      ->check(CLI::IsMember({"sr300", "none"}))
+      ->check(CLI::IsMember({"sr300", "d435", "tof", "gauss", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--noise-scale", o->noise_scale,
+                  "Multiply the noise model's axial sigma by this factor")
+      ->capture_default_str();
+  cmd->add_option("--gauss-sigma-mm", o->gauss_sigma_mm,
+                  "--noise gauss: axial sigma at 0.3 m, millimetres")
+      ->capture_default_str();
+  cmd->add_option("--gauss-exponent", o->gauss_exponent,
+                  "--noise gauss: sigma grows as (z / 0.3 m)^EXPONENT")
+      ->capture_default_str();
+  cmd->add_option("--tilt", o->tilt_deg,
+                  "Views and piles: camera tilt from the table normal, degrees, toward a "
+                  "seeded azimuth per view")
+      ->capture_default_str();
+  cmd->add_option("--domain", o->domain,
+                  "random: draw each view's noise model, scale (0.5-2) and tilt (0-20 deg) "
+                  "from the seed")
+      ->check(CLI::IsMember({"fixed", "random"}))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of yaws, shapes, masses, noise and piles")
       ->capture_default_str();

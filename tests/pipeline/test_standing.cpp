@@ -43,7 +43,7 @@ StandingScan standing_scan(int index, double height_m) {
   camera.T_world_camera = rig::top_down_camera_pose(Vec3::Zero(), height_m, 0.0);
   const rig::RenderedView view = rig::render_view(scene, camera);
   rig::NoiseParams grazing_only;
-  grazing_only.axial_k_per_m = 0;
+  grazing_only.axial_sigma_ref_m = 0;
   grazing_only.quantisation_m = 0;
   grazing_only.dropout_probability = 0;
   grazing_only.flying_probability = 0;

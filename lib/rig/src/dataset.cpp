@@ -143,6 +143,15 @@ void check_params(const ScanParams& p) {
   if (p.frame_scenes > 0 && p.pile_copies > 0)
     throw Error("scan: --frames and --pile exclude each other");
   check_noise_params(p.noise);
+  if (!(p.view_tilt_deg >= 0.0 && p.view_tilt_deg < 90.0) ||
+      !(p.domain_tilt_max_deg >= 0.0 && p.domain_tilt_max_deg < 90.0) ||
+      !(p.domain_scale_min >= 0.0 && p.domain_scale_min <= p.domain_scale_max &&
+        std::isfinite(p.domain_scale_max))) {
+    throw Error("scan: tilts must be in [0, 90) degrees and the noise scale range 0 <= min <= max");
+  }
+  if (p.domain_random && p.domain_scale_min <= 0.0) {
+    throw Error("scan: a random domain's noise scale must be positive (log-uniform)");
+  }
 }
 
 /// Rethrows a stage's Error with the fruit's source in front.
@@ -395,6 +404,49 @@ nlohmann::ordered_json matrix_json(const Mat4& T) {
   return rows;
 }
 
+/// A view's sensor and camera tilt: the scan's, or with domain randomisation drawn from the
+/// view's own stream.
+struct ViewDomain {
+  NoiseParams noise;
+  double tilt_deg = 0.0, azimuth_deg = 0.0;
+};
+
+ViewDomain view_domain(const ScanParams& params, const PlannedScene& s, std::size_t view) {
+  detail::Random rng(detail::mix_seed(
+      params.seed, static_cast<std::uint64_t>(detail::Stream::kDomain), s.noise_index, view));
+  ViewDomain d;
+  d.azimuth_deg = rng.uniform(0.0, 360.0);
+  if (!params.domain_random) {
+    d.noise = params.noise;
+    d.tilt_deg = params.view_tilt_deg;
+    return d;
+  }
+  const std::vector<NoiseModel> models = sensor_noise_models();
+  const auto pick =
+      std::min(models.size() - 1,
+               static_cast<std::size_t>(rng.uniform() * static_cast<double>(models.size())));
+  d.noise = noise_preset(models[pick]);
+  d.noise.scale = params.domain_scale_min *
+                  std::pow(params.domain_scale_max / params.domain_scale_min, rng.uniform());
+  d.tilt_deg = rng.uniform(0.0, params.domain_tilt_max_deg);
+  return d;
+}
+
+/// The camera of one view: a frame's own tilt toward its target, or the view's tilt about the
+/// point of the table below the target.
+Camera view_camera(const ScanParams& params, const PlannedScene& s, double height, double roll,
+                   const ViewDomain& domain) {
+  if (s.tilt_deg != 0.0) {
+    return {params.intrinsics,
+            tilted_camera_pose(s.target, height, roll, s.tilt_deg, s.azimuth_deg)};
+  }
+  if (domain.tilt_deg != 0.0) {
+    return {params.intrinsics, tilted_camera_pose(Vec3(s.target.x(), s.target.y(), 0.0), height,
+                                                  roll, domain.tilt_deg, domain.azimuth_deg)};
+  }
+  return {params.intrinsics, top_down_camera_pose(s.target, height, roll)};
+}
+
 }  // namespace
 
 FruitModel scale_to_mass(const FruitModel& model, double density_g_cm3, double mass_g) {
@@ -438,6 +490,8 @@ std::string format_poses(const std::vector<ScanView>& views) {
       entry["objects"].push_back(
           {{"mesh", o.mesh}, {"T_camera_model", matrix_json(o.T_camera_model)}});
     }
+    entry["noise"] = {{"model", v.noise_model}, {"scale", v.noise_scale}};
+    entry["tilt_deg"] = v.tilt_deg;
     json[v.file] = std::move(entry);
   }
   return json.dump(1) + "\n";
@@ -488,16 +542,14 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
     const Renderer renderer(s.scene, params.render);
     for (std::size_t k = 0; k < s.views.size(); ++k) {
       const auto [height, roll] = s.views[k];
-      const Camera camera{
-          params.intrinsics,
-          s.tilt_deg != 0.0 ? tilted_camera_pose(s.target, height, roll, s.tilt_deg, s.azimuth_deg)
-                            : top_down_camera_pose(s.target, height, roll)};
+      const ViewDomain domain = view_domain(params, s, k);
+      const Camera camera = view_camera(params, s, height, roll, domain);
       auto clock = std::chrono::steady_clock::now();
       renderer.render(camera, view);
       result.render_ms += elapsed_ms(clock);
 
       clock = std::chrono::steady_clock::now();
-      NoiseParams noise = params.noise;
+      NoiseParams noise = domain.noise;
       noise.seed = detail::mix_seed(params.seed, static_cast<std::uint64_t>(detail::Stream::kNoise),
                                     s.noise_index, k);
       ScanView record;
@@ -532,6 +584,9 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
       record.fruit_id = s.id;
       record.height_m = height;
       record.roll_deg = roll;
+      record.noise_model = noise_model_name(noise.model);
+      record.noise_scale = noise.scale;
+      record.tilt_deg = s.tilt_deg != 0.0 ? s.tilt_deg : domain.tilt_deg;
       record.T_camera_world = rigid_inverse(camera.T_world_camera);
       for (std::size_t j = 0; j < s.scene.objects.size(); ++j) {
         const std::string& mesh =

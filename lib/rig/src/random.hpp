@@ -35,6 +35,7 @@ enum class Stream : std::uint64_t {
   kPile,       ///< a pile's drop positions
   kNoise,      ///< a view's sensor noise
   kFrame,      ///< a frame's objects, their places and the camera's tilt
+  kDomain,     ///< a view's camera tilt azimuth and, with --domain random, its sensor
 };
 
 class Random {

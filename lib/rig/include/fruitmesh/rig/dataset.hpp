@@ -50,8 +50,20 @@ struct ScanParams {
                                                              ///< 000 Sec. III
   std::vector<double> rolls_deg{0, 15, 30, 45, 60, 75, 90};  ///< turns about the optical axis,
                                                              ///< paper 000 Sec. III
-  NoiseParams noise;       ///< model and constants; its seed is replaced by one per view
-  std::uint64_t seed = 1;  ///< seeds yaws, noise and piles
+  NoiseParams noise;  ///< model and constants; its seed is replaced by one per view
+  /// Views of single fruit and piles: the camera tilted this far from the table normal about
+  /// the point below the target, toward an azimuth drawn per view, at the view's height as its
+  /// distance (a tilted table seen by a level camera is the same view). 0: straight down.
+  double view_tilt_deg = 0.0;
+  /// Domain randomisation: every view draws its sensor from noise_preset's models
+  /// (sensor_noise_models, uniformly), its noise scale log-uniformly in [domain_scale_min,
+  /// domain_scale_max] and its tilt uniformly in [0, domain_tilt_max_deg]; `noise` and
+  /// `view_tilt_deg` are then unused.
+  bool domain_random = false;
+  double domain_scale_min = 0.5;                     ///< see domain_random
+  double domain_scale_max = 2.0;                     ///< see domain_random
+  double domain_tilt_max_deg = 20.0;                 ///< see domain_random
+  std::uint64_t seed = 1;                            ///< seeds yaws, noise and piles
   Intrinsics intrinsics = sr300_depth_intrinsics();  ///< the depth camera
   RenderParams render;                               ///< threads and shading
   LyingPoseParams lying;                             ///< how a fruit lies on the table
@@ -96,6 +108,9 @@ struct ScanView {
   std::size_t points = 0;        ///< in the cloud
   std::size_t fruit_points = 0;  ///< of them, on fruit (by the noise-free label)
   NoiseResult noise;             ///< what the noise did (depth not kept)
+  std::string noise_model;       ///< the sensor of this view (noise_model_name)
+  double noise_scale = 1.0;      ///< its axial-noise scale
+  double tilt_deg = 0.0;         ///< the camera's tilt from the table normal
 };
 
 struct ScanResult {
@@ -119,7 +134,8 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
 std::string format_manifest(const std::vector<ScanView>& views);
 
 /// The poses.json text: for every view, keyed by its `file` (as the manifest has it),
-/// {"T_camera_world": 4x4, "objects": [{"mesh": file, "T_camera_model": 4x4}]}, rows first.
+/// {"T_camera_world": 4x4, "objects": [{"mesh": file, "T_camera_model": 4x4}], "noise":
+/// {"model": name, "scale": s}, "tilt_deg": t}, rows first.
 std::string format_poses(const std::vector<ScanView>& views);
 
 }  // namespace fruitmesh::rig
