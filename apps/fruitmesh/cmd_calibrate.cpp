@@ -19,13 +19,15 @@ struct CalibrateOptions {
   std::string results;
   std::string model;
   std::string out;
+  std::string collection;
   bool json = false;
 };
 
 void run_calibrate(const CalibrateOptions& o) {
   const WeightModelKind kind = weight_model_kind_from_name(o.model);
   const CalibrationSet set = calibration_set_from_results(read_csv(o.results), o.results);
-  const WeightModel model = fit_weight_model(kind, set.features, set.mass_g);
+  WeightModel model = fit_weight_model(kind, set.features, set.mass_g);
+  model.calibration_collection = o.collection;
   write_weight_model(o.out, model);
   if (o.json) {
     print_json({{"model", weight_model_name(kind)},
@@ -36,6 +38,7 @@ void run_calibrate(const CalibrateOptions& o) {
                 {"intercept_g", model.intercept_g},
                 {"rmse_g", model.calibration_rmse_g},
                 {"mean_abs_rel_error", model.calibration_mean_abs_rel_error},
+                {"collection", model.calibration_collection},
                 {"out", o.out}});
     return;
   }
@@ -57,6 +60,8 @@ void register_calibrate(CLI::App& root) {
   cmd->add_option("RESULTS", o->results, "Results CSV from 'fruitmesh batch'")->required();
   cmd->add_option("--model", o->model, "method1, method2, xxy, xyz or rf")->required();
   cmd->add_option("--out", o->out, "Model JSON to write")->required();
+  cmd->add_option("--collection", o->collection,
+                  "Name of the data the model is fitted on, stored in the model file");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
   cmd->callback([o] { run_calibrate(*o); });
 }

@@ -167,6 +167,7 @@ Json fruit_json(const EstimateOptions& o, const EstimateResult& result,
   j["aabb_m"] = {{"min", vec_json(result.aabb_min)}, {"max", vec_json(result.aabb_max)}};
   j["watertight"] = result.watertight;
   j["method"] = o.pipeline.method;
+  j["method_used"] = volume_method_name(result.method);
   j["points"] = points_json(result.points);
   j["model"] = model ? Json(weight_model_name(model->kind)) : Json(nullptr);
   j["completion"] = {{"iterations", result.completion_iterations},
@@ -289,7 +290,7 @@ void run_estimate(const EstimateOptions& o) {
 
   if (!o.json) {
     const FruitFeatures& f = result.features;
-    std::printf("%s: %s volume %.2f cm^3", o.input.c_str(), o.pipeline.method.c_str(),
+    std::printf("%s: %s volume %.2f cm^3", o.input.c_str(), volume_method_name(result.method),
                 f.volume_cm3);
     if (weight_g) {
       std::printf(", weight %.2f g (%s)\n", *weight_g, weight_model_name(model->kind));

@@ -50,6 +50,17 @@ void run_evaluate(const EvaluateOptions& o) {
 
   std::vector<ModelEvaluation> evaluations;
   for (WeightModelKind kind : kinds) evaluations.push_back(evaluate_model(kind, set, split));
+  // The method's own volume error, on the test half: no weight model is fitted to it, so the
+  // same figure serves every model.
+  std::vector<double> volume_est, volume_true;
+  for (const std::size_t i : split.test) {
+    volume_est.push_back(set.features[i].volume_cm3);
+    volume_true.push_back(set.true_volume_cm3[i]);
+  }
+  const ErrorStats volume_error = relative_error_stats(volume_est, volume_true);
+  const auto stats_json = [](const ErrorStats& e) {
+    return Json{{"mean", e.mean}, {"sd", e.sd}, {"samples", e.samples}};
+  };
 
   if (!o.predictions_out.empty()) {
     CsvTable predictions;
@@ -75,13 +86,16 @@ void run_evaluate(const EvaluateOptions& o) {
       models[weight_model_name(kinds[m])] = {
           {"pcw", pcw},
           {"rmse_g", evaluations[m].rmse_g},
-          {"mean_abs_rel_error", evaluations[m].mean_abs_rel_error}};
+          {"mean_abs_rel_error", evaluations[m].mean_abs_rel_error},
+          {"weight_error", stats_json(evaluations[m].weight_error)},
+          {"volume_error", stats_json(volume_error)}};
     }
     print_json(
         {{"method", o.pipeline.method},
          {"split", o.split},
          {"samples",
           {{"fit", split.fit.size()}, {"test", split.test.size()}, {"failed", set.skipped_errors}}},
+         {"volume_error", volume_error.samples > 0 ? stats_json(volume_error) : Json()},
          {"models", models}});
     return;
   }
@@ -90,11 +104,19 @@ void run_evaluate(const EvaluateOptions& o) {
               set.skipped_errors);
   std::printf("%-8s", "PCW@");
   for (double t : kPcwTolerances) std::printf("%8s", tolerance_key(t).c_str());
-  std::printf("%10s\n", "rmse g");
+  std::printf("%10s %19s %19s\n", "rmse g", "weight err mean/sd", "volume err mean/sd");
+  const auto percent_pair = [](const ErrorStats& e) {
+    char buffer[48];
+    if (e.samples == 0) return std::string("-");
+    std::snprintf(buffer, sizeof buffer, "%+.2f%% / %.2f%%", 100 * e.mean, 100 * e.sd);
+    return std::string(buffer);
+  };
   for (std::size_t m = 0; m < kinds.size(); ++m) {
     std::printf("%-8s", weight_model_name(kinds[m]));
     for (double v : evaluations[m].pcw) std::printf("%8.3f", v);
-    std::printf("%10.3f\n", evaluations[m].rmse_g);
+    std::printf("%10.3f %19s %19s\n", evaluations[m].rmse_g,
+                percent_pair(evaluations[m].weight_error).c_str(),
+                percent_pair(volume_error).c_str());
   }
 }
 

@@ -44,6 +44,7 @@ struct ScanOptions {
   int pile = 0;
   int scenes = 1;
   std::string mass_range;
+  double stretch = 0;
   int threads = 1;
   int frames = 0;
   std::string fruits_per_frame = "3:6";
@@ -149,6 +150,8 @@ std::vector<rig::DatasetFruit> make_fruits(const ScanOptions& o) {
   std::vector<rig::DatasetFruit> fruits;
   const auto add = [&](rig::FruitModel model, std::string source, double density) {
     const int index = static_cast<int>(fruits.size());
+    if (o.stretch > 0)
+      model = rig::stretch_model(model, rig::draw_stretch(o.seed, index, o.stretch));
     if (ranged) {
       try {
         model = rig::scale_to_mass(model, density,
@@ -195,6 +198,7 @@ void check_usage(const ScanOptions& o) {
     throw Error("scan: --density must be a positive number of g/cm^3");
   }
   if (o.threads < 1) throw Error("scan: --threads must be at least 1");
+  if (!(o.stretch >= 0 && o.stretch < 1)) throw Error("scan: --stretch must be in [0, 1)");
   if (o.frames < 0) throw Error("scan: --frames must be at least 0");
   if (!(o.noise_scale >= 0 && std::isfinite(o.noise_scale))) {
     throw Error("scan: --noise-scale must be a non-negative number");
@@ -312,6 +316,9 @@ void register_scan(CLI::App& root) {
   cmd->add_option("--count", o->count, "Number of synthetic fruits");
   cmd->add_option("--mass-range", o->mass_range,
                   "Scale each fruit to a seeded random mass in MIN:MAX grams");
+  cmd->add_option("--stretch", o->stretch,
+                  "Stretch each fruit along its own axes by seeded factors in [1 - S, 1 + S]: "
+                  "new shapes from a few meshes (give one MESH several times)");
   cmd->add_option("--pile", o->pile, "Drop N copies of every fruit into one pile per scene")
       ->each([o](const std::string&) { o->pile_given = true; });
   cmd->add_option("--scenes", o->scenes, "Number of pile scenes (with --pile)")

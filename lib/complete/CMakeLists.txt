@@ -1,1 +1,1 @@
-fruitmesh_add_module(complete SOURCES src/mirror.cpp PUBLIC fruitmesh::frame)
+fruitmesh_add_module(complete SOURCES src/mirror.cpp src/revolution.cpp PUBLIC fruitmesh::frame)

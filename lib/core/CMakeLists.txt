@@ -3,6 +3,7 @@ fruitmesh_add_module(core
     src/cloud_io.cpp
     src/dataset.cpp
     src/depth_image.cpp
+    src/distance_transform.cpp
     src/error.cpp
     src/file_io.cpp
     src/intrinsics.cpp

@@ -258,8 +258,11 @@ std::vector<std::string> table_row(const std::string& text, const std::string& n
 /// tests/data/frames: the reference strawberry (label 2) and pear (label 3) on a table.
 struct Frame {
   std::filesystem::path dir = test::source_dir() / "tests" / "data" / "frames";
-  std::string depth =
-      quoted(dir / "two_fruit.png") + " --intrinsics " + quoted(dir / "two_fruit_rs2.json");
+  // mirror-hull: the two fruit were dropped into a pile, where one may rest on the other, and
+  // the default's columns reach down to the table under a fruit that does not (docs/pipeline.md,
+  // section 6d); the mirror's contact with the plane is the lesser error there.
+  std::string depth = quoted(dir / "two_fruit.png") + " --intrinsics " +
+                      quoted(dir / "two_fruit_rs2.json") + " --method mirror-hull";
   std::string mask = quoted(dir / "two_fruit_labels.png");
 };
 // meshes/README.md's volumes. The chain's error on one view of each (mirror-hull, SR300 noise

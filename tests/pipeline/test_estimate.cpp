@@ -29,7 +29,8 @@ constexpr double kCompletionRelTol = 0.02;
 // as on the table remains: measured -0.5 to -1.2% at 0.25-0.45 m, bound as there at 2%.
 constexpr double kNoTableRelTol = 0.02;
 
-/// The default chain tuned for perfect data, as these tests are about completion. Outlier
+/// The paper's chain (mirror-hull) tuned for perfect data, as these tests are about its
+/// completion; the default's height field has tests of its own below. Outlier
 /// removal at 4 sigma: on a noise-free scan the lowest visible ring is a one-dimensional curve
 /// whose 20 nearest neighbours spread along it, so the paper's 3 sigma removes it although it
 /// is no outlier (docs/pipeline.md, section 3). No veil filter: an exact scan has no flying
@@ -38,6 +39,7 @@ constexpr double kNoTableRelTol = 0.02;
 /// neighbourhoods would only pull it inward.
 EstimateParams noise_free_params() {
   EstimateParams params;
+  params.method = VolumeMethod::kMirrorHull;
   params.smoothing_k = 0;
   params.segment.thin_cell_m = 0.0;  // every sample: thinning is a speed setting, tested below
   params.hull.thin_cell_m = 0.0;
@@ -213,15 +215,64 @@ TEST(Estimate, HullAloneMissesTheHiddenHalf) {
 
 TEST(Estimate, MeshIsClosedInTheCameraFrame) {
   test::AnalyticScene scene;
-  const EstimateResult r = estimate_fruit(test::analytic_scan(scene));
-  const MeshTopology t = analyze_topology(r.mesh_camera);
-  EXPECT_TRUE(t.closed && t.oriented);
-  // In the camera frame the mesh sits where the fruit is: around z = table - radius.
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& v : r.mesh_camera.vertices) mean += v;
-  mean /= static_cast<double>(r.mesh_camera.num_vertices());
-  EXPECT_NEAR(mean.z(), scene.table_z_m - scene.semi_axes_m.z(), 0.005);
+  for (const VolumeMethod method : {EstimateParams{}.method, VolumeMethod::kMirrorHull}) {
+    EstimateParams params;
+    params.method = method;
+    const EstimateResult r = estimate_fruit(test::analytic_scan(scene), params);
+    const MeshTopology t = analyze_topology(r.mesh_camera);
+    EXPECT_TRUE(t.closed && t.oriented) << volume_method_name(method);
+    // In the camera frame the mesh sits where the fruit is: its deepest point on the table, its
+    // nearest at the fruit's top, which the default presses toward the table by the shape
+    // factor (2 mm: noise-free points, smoothing and the hull's thinning).
+    const double top_height =
+        (method == VolumeMethod::kHeightfieldScaled ? kHeightfieldShapeFactor : 1.0) * 2 *
+        scene.semi_axes_m.z();
+    double z_min = 1e9, z_max = -1e9;
+    for (const Vec3& v : r.mesh_camera.vertices) {
+      z_min = std::min(z_min, v.z());
+      z_max = std::max(z_max, v.z());
+    }
+    EXPECT_NEAR(z_max, scene.table_z_m, 0.002) << volume_method_name(method);
+    EXPECT_NEAR(z_min, scene.table_z_m - top_height, 0.002) << volume_method_name(method);
+    EXPECT_NEAR(signed_volume_m3(r.mesh_camera) * 1e6, r.features.volume_cm3, 1e-9);
+  }
+}
+
+TEST(Estimate, TheDefaultIsTheHeightFieldPressedByTheShapeFactor) {
+  // A spheroid lying with its axis level: its height field holds 5/3 pi a b c against the
+  // solid's 4/3 pi a b c (every column reaches the table), so the default gives 1.25 times the
+  // shape factor, 1.07, of the truth; the grid's quarter-cell outline and the rim seen edge-on
+  // move it by about 2%, so 3% bounds it while telling it from the raw 1.25.
+  constexpr double kDefaultRelTol = 0.03;
+  test::AnalyticScene scene;
+  scene.semi_axes_m = Vec3(0.014, 0.022, 0.013);
+  EstimateParams field = noise_free_params();
+  field.method = VolumeMethod::kHeightfield;
+  EstimateParams scaled = noise_free_params();
+  scaled.method = VolumeMethod::kHeightfieldScaled;
+  const PointCloud scan = test::analytic_scan(scene);
+  const EstimateResult raw = estimate_fruit(scan, field), r = estimate_fruit(scan, scaled);
+  EXPECT_NEAR(r.features.volume_cm3, kHeightfieldShapeFactor * raw.features.volume_cm3, 1e-9);
+  EXPECT_EQ(r.method, VolumeMethod::kHeightfieldScaled);
+  const double truth = ellipsoid_volume_cm3(scene.semi_axes_m);
+  const double expected = 1.25 * kHeightfieldShapeFactor * truth;
+  EXPECT_NEAR(r.features.volume_cm3, expected, kDefaultRelTol * expected);
   EXPECT_NEAR(signed_volume_m3(r.mesh_camera) * 1e6, r.features.volume_cm3, 1e-9);
+}
+
+TEST(Estimate, TheDefaultHandsOverToTheMirrorWhenTheViewIsOblique) {
+  // 0.2 m off the optical axis from 0.33 m the ray to the fruit is 31 degrees off the table
+  // normal, past kHeightfieldMaxTiltDeg; on the axis it is 0.
+  test::AnalyticScene scene;
+  EstimateParams params = noise_free_params();
+  params.method = VolumeMethod::kHeightfieldScaled;
+  EXPECT_EQ(estimate_fruit(test::analytic_scan(scene), params).method,
+            VolumeMethod::kHeightfieldScaled);
+  scene.centre_offset_m = Vec3(0.2, 0, 0);
+  scene.table_half_width_m = 0.05;
+  const EstimateResult oblique = estimate_fruit(test::analytic_scan(scene), params);
+  EXPECT_EQ(oblique.method, VolumeMethod::kMirrorHull);
+  EXPECT_EQ(oblique.completion_plane, "paper");
 }
 
 TEST(Estimate, RefusesACloudWithoutFruit) {

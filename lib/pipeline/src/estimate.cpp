@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "fruitmesh/core/error.hpp"
@@ -61,13 +62,17 @@ const char* volume_method_name(VolumeMethod method) {
       return "mirror-afront";
     case VolumeMethod::kHeightfield:
       return "heightfield";
+    case VolumeMethod::kRevolution:
+      return "revolution";
+    case VolumeMethod::kHeightfieldScaled:
+      return "heightfield-scaled";
   }
   return "unknown";
 }
 
 std::vector<VolumeMethod> all_volume_methods() {
   std::vector<VolumeMethod> methods;
-  for (int k = 0; k <= static_cast<int>(VolumeMethod::kHeightfield); ++k) {
+  for (int k = 0; k <= static_cast<int>(VolumeMethod::kHeightfieldScaled); ++k) {
     methods.push_back(static_cast<VolumeMethod>(k));
   }
   return methods;
@@ -91,7 +96,10 @@ SurfaceMethod surface_method_of(VolumeMethod method) {
     case VolumeMethod::kMirrorAfront:
       return SurfaceMethod::kAfront;
     case VolumeMethod::kHeightfield:
+    case VolumeMethod::kHeightfieldScaled:
       return SurfaceMethod::kHeightfield;
+    case VolumeMethod::kRevolution:  // its fallbacks close the mirror completion by the hull
+      return SurfaceMethod::kHull;
   }
   return SurfaceMethod::kHull;
 }
@@ -103,6 +111,7 @@ bool uses_mirror_completion(VolumeMethod method) {
     case VolumeMethod::kMirrorWrap:
     case VolumeMethod::kMirrorPoisson:
     case VolumeMethod::kMirrorAfront:
+    case VolumeMethod::kRevolution:
       return true;
     default:
       return false;
@@ -132,6 +141,19 @@ Plane viewing_plane(const PointCloud& fruit) {
   return plane;
 }
 
+/// The default's height field needs the top of every column in view: with nothing under the
+/// fruit, or seen more obliquely than the tune collection's views were (kHeightfieldMaxTiltDeg
+/// between the ray to the fruit and the table normal), the paper's chain closes it instead,
+/// which mirrors the hidden side (docs/pipeline.md, section 6d).
+VolumeMethod effective_method(VolumeMethod method, bool on_table, const Vec3& viewpoint) {
+  if (method != VolumeMethod::kHeightfieldScaled) return method;
+  if (!on_table) return VolumeMethod::kMirrorHull;
+  const double cos_tilt = -viewpoint.normalized().z();  // the ray -viewpoint against +z
+  return cos_tilt < std::cos(kHeightfieldMaxTiltDeg * std::numbers::pi / 180.0)
+             ? VolumeMethod::kMirrorHull
+             : method;
+}
+
 /// The chain after segmentation: smoothing, frame, completion, surface, measures.
 EstimateResult estimate_segmented(const SegmentResult& segment, const EstimateParams& params,
                                   std::vector<std::pair<std::string, double>> prior_timings) {
@@ -152,6 +174,13 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
                  : smooth_to_local_planes(KdTree(segment.fruit.points), params.smoothing_k);
     });
   }
+  // The solid of revolution starts from the axis its surface normals meet: the segmentation's
+  // local planes give them.
+  if (params.method == VolumeMethod::kRevolution && !fruit.has_normals() &&
+      segment.fruit_planes.size() == fruit.size()) {
+    fruit.normals.reserve(fruit.size());
+    for (const LocalPlane& plane : segment.fruit_planes) fruit.normals.push_back(plane.normal);
+  }
   if (!segment.on_table && params.method == VolumeMethod::kHeightfield) {
     throw Error("heightfield needs a table under the fruit (support none: use mirror-hull)");
   }
@@ -164,7 +193,12 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   input.table_offset_m = frame.z_plane_m;
   const Mat3 R = frame.T_camera_fruit.topLeftCorner<3, 3>();
   input.viewpoint = -R.transpose() * frame.T_camera_fruit.topRightCorner<3, 1>();
-  if (uses_mirror_completion(params.method)) {
+  const VolumeMethod method = effective_method(params.method, segment.on_table, input.viewpoint);
+  result.method = method;
+  Mesh mesh;
+  double volume_m3 = 0;
+  bool closed = false;
+  if (uses_mirror_completion(method)) {
     // With nothing under it, the hidden half mirrors the visible one about the silhouette
     // rim's widest ring (docs/pipeline.md, "No table").
     const MirrorResult mirror = timed(timings, "complete", [&] {
@@ -179,13 +213,29 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
     input.points = mirror.completed.points;
     input.observed = mirror.original_points;
     input.mirror_normal = mirror.plane_normal;
+    // The solid of revolution models a fruit lying on the table; the mirror's standing rule
+    // tells a standing one (docs/pipeline.md, section 6c).
+    if (method == VolumeMethod::kRevolution && segment.on_table &&
+        mirror.plane == MirrorPlane::kPaper) {
+      RevolutionFit fit = timed(timings, "revolution", [&] {
+        return fit_revolution(frame.cloud, frame.z_plane_m, -input.viewpoint, params.revolution);
+      });
+      result.completion_plane = "revolution";
+      result.completion_converged = fit.contact;
+      result.completion_iterations = fit.evaluations;
+      volume_m3 = fit.volume_m3;
+      mesh = std::move(fit.mesh);
+      const MeshTopology topology = analyze_topology(mesh);
+      result.watertight = topology.closed && topology.manifold && topology.oriented;
+      closed = true;
+    }
   } else {
     input.points = frame.cloud.points;
   }
-  Mesh mesh;
-  double volume_m3 = 0;
-  const SurfaceMethod surface_method = surface_method_of(params.method);
-  if (surface_method == SurfaceMethod::kHull) {
+  const SurfaceMethod surface_method = surface_method_of(method);
+  if (closed) {
+    // The fitted solid is the surface.
+  } else if (surface_method == SurfaceMethod::kHull) {
     HullResult hull =
         timed(timings, "hull", [&] { return convex_hull(input.points, params.hull); });
     mesh = std::move(hull.mesh);
@@ -199,6 +249,14 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
     mesh = std::move(surface.mesh);
     volume_m3 = surface.volume_m3;
     result.watertight = surface.watertight;
+  }
+  if (method == VolumeMethod::kHeightfieldScaled) {
+    // Pressed toward the table: the footprint and the contact stay, every column shortens by
+    // the shape factor, and so does the volume.
+    for (Vec3& v : mesh.vertices) {
+      v.z() = frame.z_plane_m - kHeightfieldShapeFactor * (frame.z_plane_m - v.z());
+    }
+    volume_m3 *= kHeightfieldShapeFactor;
   }
 
   result.mesh_camera = std::move(mesh);

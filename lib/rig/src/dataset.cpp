@@ -461,6 +461,25 @@ FruitModel scale_to_mass(const FruitModel& model, double density_g_cm3, double m
   return scaled;
 }
 
+FruitModel stretch_model(const FruitModel& model, const Vec3& factors) {
+  if (!factors.allFinite() || !(factors.minCoeff() > 0.0)) {
+    throw Error("rig: stretch factors must be positive numbers");
+  }
+  const Vec3 centroid = mass_properties(model.mesh).centroid;
+  FruitModel stretched = model;
+  for (Vec3& v : stretched.mesh.vertices) v = centroid + (v - centroid).cwiseProduct(factors);
+  return stretched;
+}
+
+Vec3 draw_stretch(std::uint64_t seed, int index, double amount) {
+  if (!(amount >= 0.0 && amount < 1.0)) throw Error("rig: stretch must be in [0, 1)");
+  detail::Random rng(detail::mix_seed(seed, static_cast<std::uint64_t>(detail::Stream::kStretch),
+                                      static_cast<std::uint64_t>(index)));
+  Vec3 factors;
+  for (int k = 0; k < 3; ++k) factors[k] = rng.uniform(1.0 - amount, 1.0 + amount);
+  return factors;
+}
+
 double draw_mass_g(std::uint64_t seed, int index, double min_g, double max_g) {
   if (!(min_g > 0.0 && min_g <= max_g && std::isfinite(max_g))) {
     throw Error("rig: mass range needs 0 < min <= max grams");

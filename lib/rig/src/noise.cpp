@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "fruitmesh/core/distance_transform.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "random.hpp"
 
@@ -133,38 +134,11 @@ void add_flying_pixels(const RenderedView& view, const NoiseParams& p,
   }
 }
 
-/// Image distance, in pixels, from every pixel to the nearest object pixel (label > table):
-/// the two-pass chamfer transform with weights 1 and sqrt(2) (Borgefors 1986).
+/// Image distance, in pixels, from every pixel to the nearest object pixel (label > table).
 std::vector<double> pixels_to_nearest_object(const RenderedView& view) {
-  const int w = view.width(), h = view.height();
-  constexpr double kFar = 1e9;
-  std::vector<double> d(view.label.size(), kFar);
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    if (view.label[i] > kLabelTable) d[i] = 0.0;
-  }
-  const auto relax = [&](int u, int v, int du, int dv, double weight) {
-    const int un = u + du, vn = v + dv;
-    if (un < 0 || vn < 0 || un >= w || vn >= h) return;
-    double& here = d[static_cast<std::size_t>(v) * w + u];
-    here = std::min(here, d[static_cast<std::size_t>(vn) * w + un] + weight);
-  };
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      relax(u, v, -1, 0, 1.0);
-      relax(u, v, 0, -1, 1.0);
-      relax(u, v, -1, -1, std::numbers::sqrt2);
-      relax(u, v, 1, -1, std::numbers::sqrt2);
-    }
-  }
-  for (int v = h - 1; v >= 0; --v) {
-    for (int u = w - 1; u >= 0; --u) {
-      relax(u, v, 1, 0, 1.0);
-      relax(u, v, 0, 1, 1.0);
-      relax(u, v, 1, 1, std::numbers::sqrt2);
-      relax(u, v, -1, 1, std::numbers::sqrt2);
-    }
-  }
-  return d;
+  std::vector<std::uint8_t> object(view.label.size());
+  for (std::size_t i = 0; i < object.size(); ++i) object[i] = view.label[i] > kLabelTable;
+  return chamfer_distance(object, view.width(), view.height());
 }
 
 /// Multipath: object points read deeper by bias * exp(-height / decay), table points by
@@ -354,7 +328,7 @@ NoiseResult apply_noise(const RenderedView& view, const NoiseParams& params,
   if (params.stereo_baseline_m > 0.0) drop_occluded(view, params, mask, result);
   if (params.fatten_px > 0) fatten_edges(view, params, mask, result);
   detail::Random rng(params.seed);
-  if (params.flying_probability > 0.0) add_flying_pixels(view, params, mask, rng, result);
+  add_flying_pixels(view, params, mask, rng, result);
   if (params.multipath_bias_m > 0.0) add_multipath(view, params, mask, result);
   std::vector<double>& depth = result.depth_m;
   const bool grazing = params.grazing_start_deg < 90.0;

@@ -36,6 +36,7 @@ enum class Stream : std::uint64_t {
   kNoise,      ///< a view's sensor noise
   kFrame,      ///< a frame's objects, their places and the camera's tilt
   kDomain,     ///< a view's camera tilt azimuth and, with --domain random, its sensor
+  kStretch,    ///< a fruit's per-axis stretch
 };
 
 class Random {

@@ -1,5 +1,6 @@
 #include "fruitmesh/weight/calibration.hpp"
 
+#include <limits>
 #include <sstream>
 
 #include "fruitmesh/core/error.hpp"
@@ -16,6 +17,7 @@ CalibrationSet calibration_set_from_results(const CsvTable& results, const std::
             depth = need("depth_m"), ax = need("aabb_x_m"), ay = need("aabb_y_m"),
             az = need("aabb_z_m"), height = need("fruit_height_m"), shape = need("shape");
   const int fruit = results.column("fruit_id");
+  const int true_volume = results.column("volume_cm3");
   CalibrationSet set;
   for (std::size_t r = 0; r < results.rows.size(); ++r) {
     const auto& row = results.rows[r];
@@ -37,6 +39,9 @@ CalibrationSet calibration_set_from_results(const CsvTable& results, const std::
     set.features.push_back(std::move(f));
     set.mass_g.push_back(parse_number_field(row[mass], where + " mass_g"));
     set.fruit_ids.push_back(fruit >= 0 ? row[fruit] : std::string());
+    set.true_volume_cm3.push_back(true_volume >= 0 && !row[true_volume].empty()
+                                      ? parse_number_field(row[true_volume], where + " volume_cm3")
+                                      : std::numeric_limits<double>::quiet_NaN());
   }
   if (set.features.empty()) throw Error(name + ": no sample with status ok");
   return set;

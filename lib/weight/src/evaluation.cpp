@@ -1,5 +1,6 @@
 #include "fruitmesh/weight/evaluation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -17,6 +18,27 @@ double pcw(const std::vector<double>& predicted_g, const std::vector<double>& tr
     within += std::abs(predicted_g[i] - true_g[i]) <= tolerance * true_g[i];
   }
   return static_cast<double>(within) / static_cast<double>(true_g.size());
+}
+
+ErrorStats relative_error_stats(const std::vector<double>& estimate,
+                                const std::vector<double>& truth) {
+  if (estimate.size() != truth.size()) {
+    throw Error("error statistics need as many estimates as true values");
+  }
+  ErrorStats stats;
+  double sum = 0, squares = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (std::isnan(truth[i])) continue;
+    const double e = estimate[i] / truth[i] - 1.0;
+    sum += e;
+    squares += e * e;
+    ++stats.samples;
+  }
+  if (stats.samples == 0) return stats;
+  const double n = static_cast<double>(stats.samples);
+  stats.mean = sum / n;
+  stats.sd = std::sqrt(std::max(0.0, squares / n - stats.mean * stats.mean));
+  return stats;
 }
 
 SplitKind split_kind_from_name(const std::string& name) {
@@ -75,6 +97,7 @@ ModelEvaluation evaluate_model(WeightModelKind kind, const CalibrationSet& sampl
   }
   evaluation.rmse_g = std::sqrt(squares / static_cast<double>(test_mass.size()));
   evaluation.mean_abs_rel_error = relative / static_cast<double>(test_mass.size());
+  evaluation.weight_error = relative_error_stats(evaluation.predicted_g, test_mass);
   return evaluation;
 }
 

@@ -234,7 +234,8 @@ std::string format_weight_model(const WeightModel& model) {
   j["calibration"] = {{"samples", model.calibration_samples},
                       {"rmse_g", model.calibration_rmse_g},
                       {"mean_abs_rel_error", model.calibration_mean_abs_rel_error},
-                      {"residuals_g", model.calibration_residuals_g}};
+                      {"residuals_g", model.calibration_residuals_g},
+                      {"collection", model.calibration_collection}};
   return j.dump(2) + "\n";
 }
 
@@ -262,6 +263,7 @@ WeightModel parse_weight_model(const std::string& json_text, const std::string& 
     model.calibration_rmse_g = calibration.at("rmse_g").get<double>();
     model.calibration_mean_abs_rel_error = calibration.at("mean_abs_rel_error").get<double>();
     model.calibration_residuals_g = calibration.at("residuals_g").get<std::vector<double>>();
+    model.calibration_collection = calibration.value("collection", std::string());
   } catch (const nlohmann::json::exception& e) {
     throw Error(name + ": malformed weight model (" + e.what() + ")");
   } catch (const Error& e) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fruitmesh/complete/mirror.hpp"
+#include "fruitmesh/complete/revolution.hpp"
 #include "fruitmesh/core/mesh.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 #include "fruitmesh/frame/fruit_frame.hpp"
@@ -23,21 +24,38 @@ namespace fruitmesh {
 /// fruitmesh/reconstruct/surface.hpp, on the observed points alone or after the paper's mirror
 /// completion (Sec. IV-B). docs/strategies.md compares them.
 enum class VolumeMethod {
-  kHull,           ///< convex hull of the observed points alone
-  kMirrorHull,     ///< the paper: mirror completion, then the convex hull
-  kAlpha,          ///< regularized alpha shape of the observed points
-  kMirrorAlpha,    ///< mirror completion, then the alpha shape
-  kWrap,           ///< alpha wrap of the observed points
-  kMirrorWrap,     ///< mirror completion, then the alpha wrap
-  kPoisson,        ///< Poisson reconstruction of the observed points
-  kMirrorPoisson,  ///< mirror completion, then Poisson
-  kAfront,         ///< advancing front of the observed points, holes filled
-  kMirrorAfront,   ///< mirror completion, then the advancing front
-  kHeightfield,    ///< the observed surface's columns down to the table plane
+  kHull,               ///< convex hull of the observed points alone
+  kMirrorHull,         ///< the paper: mirror completion, then the convex hull
+  kAlpha,              ///< regularized alpha shape of the observed points
+  kMirrorAlpha,        ///< mirror completion, then the alpha shape
+  kWrap,               ///< alpha wrap of the observed points
+  kMirrorWrap,         ///< mirror completion, then the alpha wrap
+  kPoisson,            ///< Poisson reconstruction of the observed points
+  kMirrorPoisson,      ///< mirror completion, then Poisson
+  kAfront,             ///< advancing front of the observed points, holes filled
+  kMirrorAfront,       ///< mirror completion, then the advancing front
+  kHeightfield,        ///< the observed surface's columns down to the table plane
+  kRevolution,         ///< a solid of revolution fitted to the observed surface, resting on the
+                       ///< table (fruitmesh/complete/revolution.hpp); a standing fruit or one with
+                       ///< no table falls back to mirror-hull's completions
+  kHeightfieldScaled,  ///< the height field pressed toward the table by the fruit shape factor
+                       ///< (kHeightfieldShapeFactor): the default; without a table, mirror-hull
 };
 
+/// Volume of a fruit lying on a table over the volume of its height field (the visible
+/// surface's columns down to the table). 0.80 for any spheroid lying with its axis level, 0.88
+/// for a cylinder; fruit lie between. This is the least-squares value over the tune collection
+/// of docs/results.md (scripts/shape_factor.py measures it), a property of fruit shapes, not
+/// of a sensor.
+inline constexpr double kHeightfieldShapeFactor = 0.856;
+/// The tune collection's views see their fruit at most 20 degrees off the table normal; beyond
+/// 25 (a margin past what was measured) heightfield-scaled hands over to mirror-hull, whose
+/// mirror covers the side an oblique camera cannot see (docs/pipeline.md, section 6d).
+inline constexpr double kHeightfieldMaxTiltDeg = 25.0;
+
 /// "hull", "mirror-hull", "alpha", "mirror-alpha", "wrap", "mirror-wrap", "poisson",
-/// "mirror-poisson", "afront", "mirror-afront", "heightfield"; Error naming them otherwise.
+/// "mirror-poisson", "afront", "mirror-afront", "heightfield", "revolution",
+/// "heightfield-scaled"; Error naming them otherwise.
 VolumeMethod volume_method_from_name(const std::string& name);
 const char* volume_method_name(VolumeMethod method);
 /// Every method, in the order of the enum.
@@ -56,13 +74,16 @@ inline SegmentParams estimate_segment_params() {
 }
 
 struct EstimateParams {
-  VolumeMethod method = VolumeMethod::kMirrorHull;  ///< the paper's method
+  /// The default: the height field and the fruit shape factor (docs/results.md, "A completion
+  /// better than the mirror", says why); mirror-hull is the paper's.
+  VolumeMethod method = VolumeMethod::kHeightfieldScaled;
   SegmentParams segment = estimate_segment_params();
   std::size_t smoothing_k = 20;  ///< fruit points moved onto the plane of their k neighbours
                                  ///< before the frame and hull (core/normals.hpp); 0 = off
   FrameParams frame;
   MirrorParams mirror;
   SilhouetteParams silhouette;  ///< the completion without a table (support none)
+  RevolutionParams revolution;  ///< the fitted solid of the revolution method
   /// 2 mm cells. Against 1.5 mm on the 420-view set: the hull 19-34% faster (0.78 against
   /// 1.01 ms at 0.35 m), volumes 0.23% lower on average (sd 0.09%, at most 0.76%), PCW
   /// unchanged at 0.10 (docs/results.md). Without the interior cull: after thinning, the
@@ -87,9 +108,13 @@ struct EstimateResult {
   Vec3 centroid_camera = Vec3::Zero();     ///< the fruit cloud's centroid, camera frame
   int completion_iterations = 0;  ///< bisection steps of the mirror completion (0 for hull)
   bool completion_converged = true;
-  /// The completion's mirror plane: "paper" (eq. 9), "rim" (a standing fruit), "silhouette"
-  /// (no table: the widest ring of the silhouette seen along the viewing ray), or "none".
+  /// The completion: the mirror plane "paper" (eq. 9), "rim" (a standing fruit) or
+  /// "silhouette" (no table: the widest ring of the silhouette seen along the viewing ray);
+  /// "revolution" (the fitted solid); or "none".
   std::string completion_plane = "none";
+  /// The method that made the surface: the one asked for, or mirror-hull where the default
+  /// hands over (no table, an oblique view).
+  VolumeMethod method = VolumeMethod::kHeightfieldScaled;
   std::vector<std::pair<std::string, double>> timings_ms;  ///< stage name -> milliseconds
 };
 

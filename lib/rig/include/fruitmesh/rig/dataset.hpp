@@ -42,6 +42,15 @@ struct DatasetFruit {
 /// Error for an open mesh or non-positive values.
 FruitModel scale_to_mass(const FruitModel& model, double density_g_cm3, double mass_g);
 
+/// The model stretched about its centroid by `factors` along its own x, y and z axes: a new
+/// shape of the same kind (a YCB scan made longer, flatter or wider). Error unless every factor
+/// is a positive number.
+FruitModel stretch_model(const FruitModel& model, const Vec3& factors);
+
+/// Seeded per-axis stretch factors for fruit `index`, each uniform in [1 - amount, 1 + amount];
+/// independent of other fruits. Error unless 0 <= amount < 1.
+Vec3 draw_stretch(std::uint64_t seed, int index, double amount);
+
 /// A seeded mass for fruit `index`, uniform in [min_g, max_g]; independent of other fruits.
 double draw_mass_g(std::uint64_t seed, int index, double min_g, double max_g);
 

@@ -18,7 +18,9 @@ struct CalibrationSet {
   std::vector<FruitFeatures> features;
   std::vector<double> mass_g;
   std::vector<std::string> fruit_ids;  ///< empty strings when the table has no fruit_id
-  std::size_t skipped_errors = 0;      ///< rows with status error, left out
+  /// The manifest's true volume of each sample (cm^3), NaN where the table has none.
+  std::vector<double> true_volume_cm3;
+  std::size_t skipped_errors = 0;  ///< rows with status error, left out
 };
 CalibrationSet calibration_set_from_results(const CsvTable& results, const std::string& name);
 

@@ -37,6 +37,18 @@ struct Split {
 /// empty id is an error). Error when either half would be empty.
 Split split_samples(SplitKind kind, const std::vector<std::string>& fruit_ids);
 
+/// Mean and (population) standard deviation of relative errors, and how many there were.
+struct ErrorStats {
+  double mean = 0;
+  double sd = 0;
+  std::size_t samples = 0;
+};
+
+/// estimate / truth - 1 over the pairs whose truth is a number: mean and sd. NaN truths are
+/// skipped; samples = 0 (mean and sd 0) when none is left. Error when the lists differ in length.
+ErrorStats relative_error_stats(const std::vector<double>& estimate,
+                                const std::vector<double>& truth);
+
 /// One model fitted on a split's fit half and tested on its test half.
 struct ModelEvaluation {
   WeightModel model;                ///< as fitted on the fit half
@@ -45,6 +57,7 @@ struct ModelEvaluation {
   std::vector<double> pcw;          ///< one per kPcwTolerances entry, 0 to 1
   double rmse_g = 0;                ///< on the test half
   double mean_abs_rel_error = 0;    ///< on the test half
+  ErrorStats weight_error;          ///< relative, predicted / true - 1, on the test half
 };
 
 ModelEvaluation evaluate_model(WeightModelKind kind, const CalibrationSet& samples,

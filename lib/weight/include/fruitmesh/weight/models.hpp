@@ -40,6 +40,10 @@ struct WeightModel {
   double calibration_rmse_g = 0;
   double calibration_mean_abs_rel_error = 0;
   std::vector<double> calibration_residuals_g;  ///< predicted - true, per calibration sample
+  /// What the model was fitted on, as the user named it (`calibrate --collection`: for example
+  /// "tune: synthetic strawberries, seed 1, sr300"); empty when not given. A weight model only
+  /// holds for data like its collection, so the file says which it was.
+  std::string calibration_collection;
 };
 
 /// Fits a model to features and true masses (grams). Error when there are fewer samples than
