@@ -40,11 +40,10 @@ struct PlaneParams {
   double min_inlier_fraction = 0.2;    ///< a plane must hold this share of the points: the
                                        ///< table fills most of a view of one fruit
   std::size_t min_inliers = 50;        ///< and at least this many, enough for a stable sigma
-  double max_noise_to_extent = 0.15;   ///< a plane's sigma is at most this share of its
-                                       ///< inliers' smaller in-plane RMS spread. Measured:
-                                       ///< 20 cm of table at SR300 noise <= 0.025 (a 5 cm crop
-                                       ///< at 2 mm noise would be 0.14); fruit caps alone
-                                       ///< (spheres, ellipsoids, 8-30 mm) >= 0.23
+  double max_noise_to_extent = 0.2;    ///< a plane's sigma is at most this share of its
+                                       ///< inliers' smaller in-plane RMS spread: between the
+                                       ///< noisiest tables measured and the flattest fruit
+                                       ///< caps (docs/pipeline.md, section 1)
   std::uint64_t seed = 1;              ///< RANSAC sampling seed (results are reproducible)
 };
 
