@@ -12,9 +12,11 @@ void print_json(const Json& json) {
 
 void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
   command.add_option("--method", o.method,
-                     "mirror-hull (paper 000, default), hull, alpha, mirror-alpha, wrap, "
-                     "mirror-wrap, poisson, mirror-poisson, afront, mirror-afront or heightfield "
-                     "(docs/strategies.md)");
+                     "heightfield-scaled (default: the height field and the fruit shape factor, "
+                     "mirror-hull without a table or past 25 degrees of view), mirror-hull "
+                     "(paper 000), revolution, hull, alpha, mirror-alpha, wrap, mirror-wrap, "
+                     "poisson, mirror-poisson, afront, mirror-afront or heightfield "
+                     "(docs/pipeline.md, docs/strategies.md)");
   command
       .add_option("--sor-alpha", o.sor_alpha,
                   "Statistical outlier band, sigmas (eqs. 1-3; default 3)")

@@ -67,7 +67,7 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
   if (!o.json) {
     std::printf("%s: truth %s\n", o.input.c_str(),
                 truth_cm3 ? (std::to_string(*truth_cm3) + " cm^3").c_str() : "unknown");
-    std::printf("%-15s %11s %9s %10s %9s %9s  %s\n", "method", "volume_cm3", "rel_err",
+    std::printf("%-18s %11s %9s %10s %9s %9s  %s\n", "method", "volume_cm3", "rel_err",
                 "watertight", "vertices", "ms", "error");
   }
   for (const VolumeMethod method : chosen_methods(o)) {
@@ -93,14 +93,14 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
         // Rounded to two decimals, as the manifest table's bias is.
         char rel_text[32] = "-";
         if (rel) std::snprintf(rel_text, sizeof rel_text, "%.2f%%", *rel * 100);
-        std::printf("%-15s %11.3f %9s %10s %9zu %9.1f\n", volume_method_name(method), volume,
+        std::printf("%-18s %11.3f %9s %10s %9zu %9.1f\n", volume_method_name(method), volume,
                     rel_text, yes_no(result.watertight), result.mesh_camera.num_vertices(), ms);
       }
     } catch (const Error& e) {
       row["status"] = "error";
       row["error"] = e.what();
       if (!o.json) {
-        std::printf("%-15s %11s %9s %10s %9s %9.1f  %s\n", volume_method_name(method), "-", "-",
+        std::printf("%-18s %11s %9s %10s %9s %9.1f  %s\n", volume_method_name(method), "-", "-",
                     "no", "-", clock.elapsed_ms(), e.what());
       }
     }
@@ -142,7 +142,7 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
   Json rows = Json::array();
   if (!o.json) {
     std::printf("%s: %zu samples\n", o.input.c_str(), files.size());
-    std::printf("%-15s %6s %11s %9s %9s %9s %10s  %s\n", "method", "ok", "watertight", "bias",
+    std::printf("%-18s %6s %11s %9s %9s %9s %10s  %s\n", "method", "ok", "watertight", "bias",
                 "spread", "mean|e|", "median_ms", "failures");
   }
   for (const VolumeMethod method : chosen_methods(o)) {
@@ -195,7 +195,7 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
     rows.push_back(row);
     if (!o.json) {
       std::printf(
-          "%-15s %6zu %10.1f%% %8.2f%% %8.2f%% %8.2f%% %10.1f  %zu\n", volume_method_name(method),
+          "%-18s %6zu %10.1f%% %8.2f%% %8.2f%% %8.2f%% %10.1f  %zu\n", volume_method_name(method),
           ok, outcomes.empty() ? 0.0 : 100.0 * as_double(watertight) / as_double(outcomes.size()),
           100 * bias, 100 * spread, 100 * mean_abs, median(ms), outcomes.size() - ok);
       for (const auto& [reason, count] : failures) {

@@ -87,8 +87,7 @@ void run_evaluate(const EvaluateOptions& o) {
           {"pcw", pcw},
           {"rmse_g", evaluations[m].rmse_g},
           {"mean_abs_rel_error", evaluations[m].mean_abs_rel_error},
-          {"weight_error", stats_json(evaluations[m].weight_error)},
-          {"volume_error", stats_json(volume_error)}};
+          {"weight_error", stats_json(evaluations[m].weight_error)}};
     }
     print_json(
         {{"method", o.pipeline.method},

@@ -150,15 +150,16 @@ std::vector<rig::DatasetFruit> make_fruits(const ScanOptions& o) {
   std::vector<rig::DatasetFruit> fruits;
   const auto add = [&](rig::FruitModel model, std::string source, double density) {
     const int index = static_cast<int>(fruits.size());
-    if (o.stretch > 0)
-      model = rig::stretch_model(model, rig::draw_stretch(o.seed, index, o.stretch));
-    if (ranged) {
-      try {
+    try {
+      if (o.stretch > 0) {
+        model = rig::stretch_model(model, rig::draw_stretch(o.seed, index, o.stretch));
+      }
+      if (ranged) {
         model = rig::scale_to_mass(model, density,
                                    rig::draw_mass_g(o.seed, index, range.first, range.second));
-      } catch (const Error& e) {
-        throw Error(source + ": " + e.what());
       }
+    } catch (const Error& e) {
+      throw Error(source + ": " + e.what());
     }
     const int total = o.synthetic.empty() ? static_cast<int>(o.meshes.size()) : o.count;
     fruits.push_back({fruit_id(index, total), std::move(source),
@@ -208,6 +209,12 @@ void check_usage(const ScanOptions& o) {
     throw Error("scan: --gauss-sigma-mm and --gauss-exponent must be non-negative numbers");
   }
   if (!(o.tilt_deg >= 0 && o.tilt_deg < 90)) throw Error("scan: --tilt must be in [0, 90) degrees");
+  if (o.tilt_deg != 0 && o.frames > 0) {
+    throw Error("scan: --tilt is for views and piles; frames draw theirs up to --tilt-max");
+  }
+  if ((o.gauss_sigma_mm != 0.5 || o.gauss_exponent != 2.0) && o.noise != "gauss") {
+    throw Error("scan: --gauss-sigma-mm and --gauss-exponent go with --noise gauss");
+  }
   if (o.domain == "random" && (o.noise != "sr300" || o.noise_scale != 1.0 || o.tilt_deg != 0)) {
     throw Error(
         "scan: --domain random draws the noise, its scale and the tilt per view; "

@@ -1,7 +1,7 @@
 // The fitted solid of revolution against analytic truth: the visible upper half of a lying
-// sphere and spheroid (axis level, sections circles or ellipses), a cone lying on its side
-// (axis tilted, found from the normals), the contact with the table, a closed outward mesh,
-// and bad input.
+// sphere and triaxial ellipsoid (axis level, sections circles or ellipses), core's strawberry
+// profile lying on its side (axis tilted, found from the normals), the contact with the table,
+// a closed outward mesh, and bad input.
 
 #include <gtest/gtest.h>
 
@@ -170,6 +170,10 @@ TEST(Revolution, RefusesBadInput) {
   PointCloud nan = cloud;
   nan.points[5].x() = std::nan("");
   EXPECT_THROW(fit_revolution(nan, z_plane), Error);
+  // Every point at one place: no extent along any axis.
+  PointCloud point;
+  point.points.assign(64, Vec3(0, 0, -0.01));
+  EXPECT_THROW(fit_revolution(point, 0.01), Error);
 }
 
 }  // namespace

@@ -43,8 +43,9 @@ constexpr double kLeastHorizontal = 0.1;
 /// Neighbours of the normals estimated when the cloud brings none (core's default plane fit).
 constexpr std::size_t kNormalNeighbours = 12;
 
-/// The axis search stops when the simplex has shrunk to this fraction of its first steps: a
-/// micrometre in position and 1e-5 in slope for a 2 cm fruit, far below what noise resolves.
+/// The axis search stops when the simplex has shrunk to this fraction of its first steps: a few
+/// micrometres in position and 1e-4 to 3e-4 rad in angle for a 2 cm fruit, far below what noise
+/// resolves.
 constexpr double kSimplexSizeSteps = 1e-3;
 
 /// Mesh rings per interval between profile samples: the rings follow the interpolated r^2
@@ -52,7 +53,9 @@ constexpr double kSimplexSizeSteps = 1e-3;
 constexpr int kSubRings = 4;
 
 /// A bin's second line fit leaves out points farther off the first than this many median
-/// residuals: about 4.4 sigma for Gaussian scatter, so only gross outliers go.
+/// absolute residuals: about 2 sigma for Gaussian scatter, so the refit drops the few percent
+/// of noisiest points with the gross outliers (flying pixels, a fattened rim), which at the
+/// median's robustness costs the fit little.
 constexpr double kOutlierMedians = 3.0;
 
 /// The four axis parameters (eq. R1): yaw psi and pitch beta of the direction, and the axis's
@@ -111,7 +114,9 @@ class AxisCoordinates {
     const auto [lo, hi] = std::minmax_element(t_raw_.begin(), t_raw_.end());
     t_lo_ = *lo;
     t_hi_ = *hi;
-    const double width = (t_hi_ - t_lo_) / bins_;
+    // All points at one t (a flat cloud seen along the axis) have no profile along it.
+    degenerate_ = !(t_hi_ > t_lo_);
+    const double width = degenerate_ ? 1.0 : (t_hi_ - t_lo_) / bins_;
     std::fill(start_.begin(), start_.end(), 0);
     for (std::size_t i = 0; i < n; ++i) {
       bin_[i] = std::clamp(static_cast<int>((t_raw_[i] - t_lo_) / width), 0, bins_ - 1);
@@ -130,6 +135,7 @@ class AxisCoordinates {
     for (int b = 0; b < bins_; ++b) centre_[b] = t_lo_ + (b + 0.5) * width;
   }
 
+  bool degenerate() const { return degenerate_; }
   double t_lo() const { return t_lo_; }
   double t_hi() const { return t_hi_; }
 
@@ -209,6 +215,7 @@ class AxisCoordinates {
   std::vector<double> t_raw_, t_, h2_, v2_, rho2_, scratch_, centre_;
   mutable Line previous_;
   double t_lo_ = 0, t_hi_ = 0;
+  bool degenerate_ = false;
 };
 
 /// How far the lowest section reaches below the table (> 0) or stops short of it (< 0): a
@@ -229,6 +236,11 @@ double contact_gap(const Axis& axis, const Profile& p, double z_plane_m) {
 /// end with contact = false.
 Profile touching_profile(AxisCoordinates& coordinates, const Axis& axis, double z_plane_m,
                          const RevolutionParams& params, double guess) {
+  if (coordinates.degenerate()) {
+    Profile none;
+    none.contact = false;
+    return none;
+  }
   const double log_min = std::log(params.min_aspect), log_max = std::log(params.max_aspect);
   double x0 = std::clamp(std::log(guess), log_min, log_max);
   Profile p0 = coordinates.profile(std::exp(x0));
@@ -575,7 +587,9 @@ RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
 
   AxisCoordinates coordinates(sample, params.bins);
   const Silhouette silhouette(fruit_cloud.points, view_direction);
-  double aspect = 1.0;  // the last solution: the next solve's first guess
+  // The last solution is the next solve's first guess: the solve reaches the same root from
+  // any guess to within kContactToleranceM, so the order of evaluations matters no further.
+  double aspect = 1.0;
   RevolutionFit fit;
   const auto objective = [&](const AxisParameters& x) {
     const Axis axis = make_axis(x);
@@ -600,7 +614,7 @@ RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
   }
   const double height = z_plane_m - z_top;
   const AxisParameters steps{0.3, 0.1, 0.2 * height, 0.2 * height};
-  AxisParameters best{};
+  AxisParameters best = starts.front();
   double best_f = std::numeric_limits<double>::infinity();
   for (const AxisParameters& start : starts) {
     aspect = 1.0;
@@ -619,6 +633,7 @@ RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
   const Axis axis = make_axis(best);
   AxisCoordinates all(fruit_cloud.points, params.bins);
   all.set_axis(axis);
+  if (all.degenerate()) throw Error("revolution: the points have no extent along any axis tried");
   const Profile profile = touching_profile(all, axis, z_plane_m, params, aspect);
   fit.mesh = revolution_mesh(axis, profile, all.t_lo(), all.t_hi(), params.segments);
   fit.volume_m3 = signed_volume_m3(fit.mesh);
@@ -629,36 +644,6 @@ RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
   fit.contact = profile.contact;
   profile_samples(profile, all.t_lo(), all.t_hi(), fit.t_m, fit.radius_m);
   return fit;
-}
-
-std::vector<Vec3> revolution_surface_samples(const RevolutionFit& fit, double spacing_m) {
-  if (!(spacing_m > 0) || fit.t_m.size() < 3 || fit.t_m.size() != fit.radius_m.size()) {
-    throw Error("revolution: surface samples need a fitted profile and a positive spacing");
-  }
-  const Vec3 d = fit.axis_direction.normalized();
-  const Vec3 across_h = Vec3::UnitZ().cross(d).normalized();
-  const Vec3 across_v = d.cross(across_h);
-  std::vector<Vec3> samples;
-  double r_max = 0;
-  for (const double r : fit.radius_m) r_max = std::max(r_max, r);
-  const int around =
-      std::max(8, static_cast<int>(std::ceil(2 * std::numbers::pi * r_max *
-                                             std::max(1.0, fit.aspect) / spacing_m)));
-  for (std::size_t i = 0; i + 1 < fit.t_m.size(); ++i) {
-    const double length = fit.t_m[i + 1] - fit.t_m[i];
-    const int along = std::max(1, static_cast<int>(std::ceil(length / spacing_m)));
-    for (int a = 0; a < along; ++a) {
-      const double w = static_cast<double>(a) / along;
-      const double r = std::sqrt(radius_squared_at(fit.t_m, fit.radius_m, i, w));
-      const Vec3 centre = fit.axis_point + (fit.t_m[i] + w * length) * d;
-      for (int j = 0; j < around; ++j) {
-        const double theta = 2.0 * std::numbers::pi * j / around;
-        samples.push_back(
-            centre + r * (std::cos(theta) * across_h + fit.aspect * std::sin(theta) * across_v));
-      }
-    }
-  }
-  return samples;
 }
 
 }  // namespace fruitmesh

@@ -220,15 +220,19 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
       RevolutionFit fit = timed(timings, "revolution", [&] {
         return fit_revolution(frame.cloud, frame.z_plane_m, -input.viewpoint, params.revolution);
       });
-      result.completion_plane = "revolution";
-      result.completion_converged = fit.contact;
-      result.completion_iterations = fit.evaluations;
-      volume_m3 = fit.volume_m3;
-      mesh = std::move(fit.mesh);
-      const MeshTopology topology = analyze_topology(mesh);
-      result.watertight = topology.closed && topology.manifold && topology.oriented;
-      closed = true;
+      // A solid that cannot rest on the table within the aspect bracket is no estimate: the
+      // mirror completion, already made for the standing test, closes the fruit instead.
+      if (fit.contact) {
+        result.completion_plane = "revolution";
+        result.completion_iterations = fit.evaluations;
+        volume_m3 = fit.volume_m3;
+        mesh = std::move(fit.mesh);
+        const MeshTopology topology = analyze_topology(mesh);
+        result.watertight = topology.closed && topology.manifold && topology.oriented;
+        closed = true;
+      }
     }
+    if (method == VolumeMethod::kRevolution && !closed) result.method = VolumeMethod::kMirrorHull;
   } else {
     input.points = frame.cloud.points;
   }

@@ -115,7 +115,8 @@ void add_flying_pixels(const RenderedView& view, const NoiseParams& p,
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      if (clean[i] == 0.0 || depth[i] == 0.0 || !is_kept(mask, i)) continue;
+      // Holes stay holes, and a fattened pixel already holds its neighbour's depth.
+      if (clean[i] == 0.0 || depth[i] != clean[i] || !is_kept(mask, i)) continue;
       double target = clean[i];
       const auto consider = [&](std::size_t j) {
         if (clean[j] != 0.0 && std::abs(clean[j] - clean[i]) > std::abs(target - clean[i])) {

@@ -28,7 +28,7 @@ ErrorStats relative_error_stats(const std::vector<double>& estimate,
   ErrorStats stats;
   double sum = 0, squares = 0;
   for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (std::isnan(truth[i])) continue;
+    if (!(truth[i] > 0.0 && std::isfinite(truth[i]))) continue;
     const double e = estimate[i] / truth[i] - 1.0;
     sum += e;
     squares += e * e;

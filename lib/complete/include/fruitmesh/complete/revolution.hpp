@@ -21,7 +21,7 @@ struct RevolutionParams {
   int segments = 64;  ///< mesh vertices round each section: the polygon keeps 99.84% of the
                       ///< ellipse's area, (64 / 2 pi) sin(2 pi / 64)
   std::size_t max_fit_points = 480;  ///< the axis search uses an even stride sample of this
-                                     ///< many points: 40 per bin
+                                     ///< many points: 30 per bin
   int max_evaluations = 400;         ///< Nelder-Mead budget for the four axis parameters
   double min_aspect = 0.25;          ///< the bracket of a section's vertical over horizontal
   double max_aspect = 4.0;           ///< semi-axis: no fruit is flatter or taller than 4:1
@@ -53,9 +53,5 @@ struct RevolutionFit {
 RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
                              const Vec3& view_direction = Vec3::UnitZ(),
                              const RevolutionParams& params = {});
-
-/// Points on the fitted solid's surface no farther apart than `spacing_m` along the axis and
-/// round each section. Error for a fit without a profile or a non-positive spacing.
-std::vector<Vec3> revolution_surface_samples(const RevolutionFit& fit, double spacing_m);
 
 }  // namespace fruitmesh

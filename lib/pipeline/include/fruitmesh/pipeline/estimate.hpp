@@ -74,8 +74,8 @@ inline SegmentParams estimate_segment_params() {
 }
 
 struct EstimateParams {
-  /// The default: the height field and the fruit shape factor (docs/results.md, "A completion
-  /// better than the mirror", says why); mirror-hull is the paper's.
+  /// The default: the height field and the fruit shape factor (docs/results.md, "Accuracy on
+  /// tune and held collections", says why); mirror-hull is the paper's.
   VolumeMethod method = VolumeMethod::kHeightfieldScaled;
   SegmentParams segment = estimate_segment_params();
   std::size_t smoothing_k = 20;  ///< fruit points moved onto the plane of their k neighbours

@@ -44,8 +44,8 @@ struct ErrorStats {
   std::size_t samples = 0;
 };
 
-/// estimate / truth - 1 over the pairs whose truth is a number: mean and sd. NaN truths are
-/// skipped; samples = 0 (mean and sd 0) when none is left. Error when the lists differ in length.
+/// estimate / truth - 1 over the pairs whose truth is a positive finite number (others, NaN
+/// for none, are skipped): mean and sd; samples = 0 (mean and sd 0) when none is left. Error when the lists differ in length.
 ErrorStats relative_error_stats(const std::vector<double>& estimate,
                                 const std::vector<double>& truth);
 
