@@ -2,7 +2,7 @@
 """The accuracy protocol of docs/results.md: tune and held collections, every method, one table.
 
     python3 scripts/accuracy_protocol.py --work DIR [--fruitmesh build/apps/fruitmesh/fruitmesh]
-        [--ycb ../shared/data/ycb] [--methods heightfield-scaled,mirror-hull,revolution]
+        [--ycb YCB_DIR] [--methods heightfield-scaled,mirror-hull,revolution]
         [--only tune|held] [--peer] [--json OUT]
 
 Collections (each made by `fruitmesh scan` into DIR/<name>, skipped when already there):
@@ -82,6 +82,12 @@ def median_ms(fruitmesh, folder, method):
         return statistics.median(float(r["ms"]) for r in csv.DictReader(f) if r["status"] == "ok")
 
 
+def print_row(r):
+    print("| %s | %s | %s | %.3f | %.3f | %+.2f%% (%.2f%%) | %d | %s |" % (
+        r["collection"], r["kind"], r["method"], r["pcw05"], r["pcw10"], 100 * r["volume_mean"],
+        100 * r["volume_sd"], r["failed"], "%.2f" % r["ms"] if r["ms"] else ""), flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--work", required=True, help="folder for the collections")
@@ -110,9 +116,7 @@ def main():
             r.update(collection=name, kind=kind, method=method)
             r["ms"] = median_ms(fruitmesh, folder, method) if k == 0 else None
             rows.append(r)
-            print("| %s | %s | %s | %.3f | %.3f | %+.2f%% (%.2f%%) | %d | %s |" % (
-                name, kind, method, r["pcw05"], r["pcw10"], 100 * r["volume_mean"],
-                100 * r["volume_sd"], r["failed"], "%.2f" % r["ms"] if r["ms"] else ""), flush=True)
+            print_row(r)
         if args.peer and kind == "held":
             out = os.path.join(folder, "open3d.json")
             if not os.path.exists(out):
@@ -127,9 +131,7 @@ def main():
                  "volume_mean": o3d["volume_error"]["mean"], "volume_sd": o3d["volume_error"]["sd"],
                  "failed": o3d["failed"], "ms": o3d["median_ms"]}
             rows.append(r)
-            print("| %s | %s | open3d-tuned | %.3f | %.3f | %+.2f%% (%.2f%%) | %d | %.2f |" % (
-                name, kind, r["pcw05"], r["pcw10"], 100 * r["volume_mean"], 100 * r["volume_sd"],
-                r["failed"], r["ms"]), flush=True)
+            print_row(r)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)

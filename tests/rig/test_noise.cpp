@@ -37,6 +37,16 @@ RenderedView sphere_view() {
                      {sr300_depth_intrinsics(), top_down_camera_pose(Vec3(0, 0, 0.04), 0.35, 0)});
 }
 
+/// The largest noise-free depth step from interior pixel i to its 4 neighbours.
+double largest_step_m(const RenderedView& view, std::size_t i) {
+  const std::size_t w = static_cast<std::size_t>(view.width());
+  double step = 0;
+  for (const std::size_t j : {i - 1, i + 1, i - w, i + w}) {
+    step = std::max(step, std::abs(view.depth_m[j] - view.depth_m[i]));
+  }
+  return step;
+}
+
 NoiseParams only_axial() {
   NoiseParams p;
   p.dropout_probability = 0;
@@ -148,11 +158,7 @@ TEST(Noise, FlyingPixelsOnlyAtDepthEdges) {
         continue;
       }
       ++far_moves;
-      double jump = 0;
-      for (const std::size_t j : {i - 1, i + 1, i - w, i + w}) {
-        jump = std::max(jump, std::abs(view.depth_m[j] - view.depth_m[i]));
-      }
-      EXPECT_GT(jump, p.edge_jump_m) << "pixel " << u << "," << v;
+      EXPECT_GT(largest_step_m(view, i), p.edge_jump_m) << "pixel " << u << "," << v;
     }
   }
   EXPECT_GT(far_moves, 0u);
@@ -336,11 +342,7 @@ TEST(Noise, TofMultipathFollowsItsFormulaAndEveryEdgeFlies) {
       const double bias =
           p.multipath_bias_m * std::exp(-std::max(0.0, height) / p.multipath_decay_m);
       // Sphere pixels off the edge keep their depth but for the bias (1e-12 m: rounding).
-      bool edge = false;
-      for (const std::size_t j : {i - 1, i + 1, i - view.width(), i + view.width()}) {
-        edge = edge || std::abs(view.depth_m[j] - z) > p.edge_jump_m;
-      }
-      if (edge) continue;
+      if (largest_step_m(view, i) > p.edge_jump_m) continue;
       EXPECT_NEAR(noisy.depth_m[i] - z, bias, 1e-12);
       ++checked;
     }
@@ -357,11 +359,7 @@ TEST(Noise, TofMultipathFollowsItsFormulaAndEveryEdgeFlies) {
   for (int v = 1; v + 1 < h; ++v) {
     for (int u = 1; u + 1 < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      double jump = 0;
-      for (const std::size_t j : {i - 1, i + 1, i - w, i + w}) {
-        jump = std::max(jump, std::abs(view.depth_m[j] - view.depth_m[i]));
-      }
-      edges += jump > p.edge_jump_m;
+      edges += largest_step_m(view, i) > p.edge_jump_m;
     }
   }
   EXPECT_EQ(noisy.flying, edges);

@@ -11,28 +11,10 @@
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
+#include "resting_cloud.hpp"
 
 namespace fruitmesh {
 namespace {
-
-void check_cloud(const PointCloud& cloud, double z_plane_m, const char* who) {
-  cloud.check_consistent();
-  if (cloud.size() < 3) {
-    throw Error(std::string(who) + ": need at least 3 points, got " + std::to_string(cloud.size()));
-  }
-  double z_min = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!cloud.points[i].allFinite()) {
-      throw Error(std::string(who) + ": point " + std::to_string(i) +
-                  " has a NaN or infinite coordinate");
-    }
-    z_min = std::min(z_min, cloud.points[i].z());
-  }
-  if (!std::isfinite(z_plane_m) || !(z_plane_m > z_min)) {
-    throw Error(std::string(who) + ": the placement plane z = " + std::to_string(z_plane_m) +
-                " m is not below the fruit (its top is at z = " + std::to_string(z_min) + " m)");
-  }
-}
 
 // The input followed by its reflection about the plane through `point` with unit normal
 // `normal`: p' = p - 2 ((p - point) . normal) normal; normals reflected, colours repeated.
@@ -114,7 +96,7 @@ MirrorResult mirror_complete(const PointCloud& cloud, double z_plane_m,
         "mirror completion: tolerance and iteration cap must be positive, the contact "
         "quantile in (0, 1]");
   }
-  check_cloud(cloud, z_plane_m, "mirror completion");
+  detail::check_resting_cloud(cloud, z_plane_m, 3, "mirror completion");
   const std::vector<Vec3>& p = cloud.points;
   const auto lowest_y = std::min_element(
       p.begin(), p.end(), [](const Vec3& a, const Vec3& b) { return a.y() < b.y(); });
@@ -247,7 +229,7 @@ RimPlane fit_rim_plane(const PointCloud& cloud, const RimParams& params) {
 
 MirrorResult rim_mirror_complete(const PointCloud& cloud, double z_plane_m,
                                  const RimParams& params) {
-  check_cloud(cloud, z_plane_m, "rim mirror completion");
+  detail::check_resting_cloud(cloud, z_plane_m, 3, "rim mirror completion");
   return mirror_about_rim(cloud, z_plane_m, fit_rim_plane(cloud, params));
 }
 
@@ -256,7 +238,7 @@ MirrorResult mirror_complete(const FruitFrame& frame, const MirrorParams& params
 }
 
 MirrorResult horizontal_mirror_complete(const PointCloud& cloud, double z_plane_m) {
-  check_cloud(cloud, z_plane_m, "horizontal mirror completion");
+  detail::check_resting_cloud(cloud, z_plane_m, 3, "horizontal mirror completion");
   double z_min = std::numeric_limits<double>::infinity();
   for (const Vec3& q : cloud.points) z_min = std::min(z_min, q.z());
   const double z_mirror = 0.5 * (z_min + z_plane_m);

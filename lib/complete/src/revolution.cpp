@@ -17,6 +17,7 @@
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/core/normals.hpp"
+#include "resting_cloud.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -543,7 +544,9 @@ std::optional<AxisParameters> axis_from_normals(const std::vector<Vec3>& points,
   return x;
 }
 
-void check_input(const PointCloud& cloud, double z_plane_m, const RevolutionParams& params) {
+/// Error for invalid parameters or a cloud check_resting_cloud refuses; returns the fruit's
+/// top (smallest z).
+double check_input(const PointCloud& cloud, double z_plane_m, const RevolutionParams& params) {
   if (params.bins < 3 || params.segments < 3 || params.max_fit_points < 3u * params.bins ||
       params.max_evaluations < 5 || !(params.min_aspect > 0) ||
       !(params.min_aspect < params.max_aspect) || !std::isfinite(params.max_aspect)) {
@@ -551,29 +554,15 @@ void check_input(const PointCloud& cloud, double z_plane_m, const RevolutionPara
         "revolution: parameters need bins >= 3, segments >= 3, 3 fit points a bin, "
         "5 evaluations and 0 < min aspect < max aspect");
   }
-  cloud.check_consistent();
-  if (cloud.size() < 3u * static_cast<std::size_t>(params.bins)) {
-    throw Error("revolution: need at least " + std::to_string(3 * params.bins) + " points, got " +
-                std::to_string(cloud.size()));
-  }
-  double z_min = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!cloud.points[i].allFinite()) {
-      throw Error("revolution: point " + std::to_string(i) + " has a NaN or infinite coordinate");
-    }
-    z_min = std::min(z_min, cloud.points[i].z());
-  }
-  if (!std::isfinite(z_plane_m) || !(z_plane_m > z_min)) {
-    throw Error("revolution: the placement plane z = " + std::to_string(z_plane_m) +
-                " m is not below the fruit (its top is at z = " + std::to_string(z_min) + " m)");
-  }
+  return detail::check_resting_cloud(cloud, z_plane_m, 3u * static_cast<std::size_t>(params.bins),
+                                     "revolution");
 }
 
 }  // namespace
 
 RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
                              const Vec3& view_direction, const RevolutionParams& params) {
-  check_input(fruit_cloud, z_plane_m, params);
+  const double z_top = check_input(fruit_cloud, z_plane_m, params);
   if (!view_direction.allFinite() || !(view_direction.norm() > 0)) {
     throw Error("revolution: the viewing direction must be a finite non-zero vector");
   }
@@ -582,8 +571,6 @@ RevolutionFit fit_revolution(const PointCloud& fruit_cloud, double z_plane_m,
   std::vector<Vec3> sample;
   for (std::size_t i = 0; i < fruit_cloud.size(); i += stride)
     sample.push_back(fruit_cloud.points[i]);
-  double z_top = std::numeric_limits<double>::infinity();
-  for (const Vec3& p : fruit_cloud.points) z_top = std::min(z_top, p.z());
 
   AxisCoordinates coordinates(sample, params.bins);
   const Silhouette silhouette(fruit_cloud.points, view_direction);

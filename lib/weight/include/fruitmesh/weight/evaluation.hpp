@@ -45,7 +45,8 @@ struct ErrorStats {
 };
 
 /// estimate / truth - 1 over the pairs whose truth is a positive finite number (others, NaN
-/// for none, are skipped): mean and sd; samples = 0 (mean and sd 0) when none is left. Error when the lists differ in length.
+/// for none, are skipped): mean and sd; samples = 0 (mean and sd 0) when none is left. Error when
+/// the lists differ in length.
 ErrorStats relative_error_stats(const std::vector<double>& estimate,
                                 const std::vector<double>& truth);
 
