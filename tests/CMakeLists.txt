@@ -18,7 +18,7 @@ fruitmesh_add_test(test_core
   SOURCES core/test_cloud_io.cpp core/test_mesh_io.cpp core/test_depth_image.cpp
           core/test_mesh_topology.cpp core/test_file_io.cpp core/test_primitives.cpp
           core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp core/test_png.cpp
-          core/test_intrinsics.cpp core/test_distance_transform.cpp
+          core/test_intrinsics.cpp core/test_distance_transform.cpp core/test_rest.cpp
   LIBS fruitmesh::core)
 fruitmesh_add_test(test_volume
   SOURCES volume/test_exact_volume.cpp volume/test_tetgen_volume.cpp volume/test_ray_volume.cpp volume/test_mesh_repair.cpp volume/test_audit.cpp

@@ -43,6 +43,7 @@ struct ScanOptions {
   int count = 0;
   int pile = 0;
   int scenes = 1;
+  double row_gap_mm = 0;
   std::string mass_range;
   double stretch = 0;
   int threads = 1;
@@ -195,6 +196,10 @@ void check_usage(const ScanOptions& o) {
   if (o.pile_given && o.pile < 1) throw Error("scan: --pile must be at least 1");
   if (o.scenes < 1) throw Error("scan: --scenes must be at least 1");
   if (o.scenes_given && o.pile == 0) throw Error("scan: --scenes goes with --pile N");
+  if (o.row_gap_mm != 0 && o.pile == 0) throw Error("scan: --row-gap-mm goes with --pile N");
+  if (!(o.row_gap_mm >= 0 && std::isfinite(o.row_gap_mm))) {
+    throw Error("scan: --row-gap-mm must be a non-negative number of millimetres");
+  }
   if (o.density_given && !(o.density > 0 && std::isfinite(o.density))) {
     throw Error("scan: --density must be a positive number of g/cm^3");
   }
@@ -240,6 +245,7 @@ void run_scan(const ScanOptions& o) {
   params.render.threads = o.threads;
   params.pile_copies = o.pile;
   params.pile_scenes = o.scenes;
+  params.pile.row_gap_m = o.row_gap_mm * 1e-3;
   params.frame_scenes = o.frames;
   std::tie(params.frame_fruits_min, params.frame_fruits_max) =
       parse_int_range(o.fruits_per_frame, "--fruits-per-frame");
@@ -330,6 +336,9 @@ void register_scan(CLI::App& root) {
       ->each([o](const std::string&) { o->pile_given = true; });
   cmd->add_option("--scenes", o->scenes, "Number of pile scenes (with --pile)")
       ->each([o](const std::string&) { o->scenes_given = true; });
+  cmd->add_option("--row-gap-mm", o->row_gap_mm,
+                  "With --pile: lay the fruits in a row on the table, each with a seeded yaw, "
+                  "this many millimetres apart (along the row) instead of dropping them");
   cmd->add_option("--frames", o->frames,
                   "Frames: K scenes of several fruit apart on the table among boxes and "
                   "cylinders, seen by a tilted camera from the first height (docs/rig.md)");

@@ -20,6 +20,7 @@ fruitmesh_add_module(core
     src/png.cpp
     src/primitives.cpp
     src/process.cpp
+    src/rest.cpp
     src/stl.cpp
     src/voxel.cpp
     src/xyz.cpp

@@ -1,6 +1,7 @@
 // Fruit on the table: volume, centroid and long axis against analytic shapes; the lying pose
 // (long axis near horizontal, lowest point on z = 0); and piles, checked for interpenetration
-// by brute-force edge-triangle crossing and point-in-mesh parity, and for support.
+// by brute-force edge-triangle crossing and point-in-mesh parity, and for support; the settled
+// pose a rest of the mesh; rows with their gap.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/primitives.hpp"
+#include "fruitmesh/core/rest.hpp"
 #include "fruitmesh/rig/camera.hpp"
 #include "fruitmesh/rig/pile.hpp"
 #include "fruitmesh/rig/scene.hpp"
@@ -40,12 +42,17 @@ TEST(Scene, OpenMeshIsRefused) {
   EXPECT_THROW(lying_pose(mesh), Error);
 }
 
+// Synthetic fruit `index` of the default seed: strawberries at even indices, pears at odd.
+Mesh strawberry_or_pear(int index) {
+  SyntheticParams params;
+  params.index = index;
+  params.kind = index % 2 == 0 ? FruitKind::kStrawberry : FruitKind::kPear;
+  return make_synthetic_fruit(params).model.mesh;
+}
+
 TEST(Scene, LyingPoseKeepsTheLongAxisNearHorizontalAndTouchesTheTable) {
   for (int index = 0; index < 6; ++index) {
-    SyntheticParams params;
-    params.index = index;
-    params.kind = index % 2 == 0 ? FruitKind::kStrawberry : FruitKind::kPear;
-    const Mesh mesh = make_synthetic_fruit(params).model.mesh;
+    const Mesh mesh = strawberry_or_pear(index);
     const MassProperties mass = mass_properties(mesh);
     const LyingPose pose = lying_pose(mesh);
     const Vec3 axis_world = pose.R_world_model * mass.long_axis;
@@ -162,6 +169,67 @@ TEST(Pile, FruitsDoNotInterpenetrateAndEachRestsOnSomething) {
   const PileResult again = build_pile(drop, params);
   for (std::size_t i = 0; i < drop.size(); ++i)
     EXPECT_EQ(again.T_world_model[i], pile.T_world_model[i]);
+}
+
+TEST(Scene, SettledLyingPoseIsARestOfTheMesh) {
+  // Rolled downhill from the grid's pose, the fruit lies at a local minimum of its centroid
+  // height: rolling again does not move it (to the descent's tolerance), and it lies no higher
+  // than the grid's pose.
+  for (int index = 0; index < 4; ++index) {
+    const Mesh mesh = strawberry_or_pear(index);
+    const MassProperties mass = mass_properties(mesh);
+    LyingPoseParams settle;
+    settle.settle = true;
+    const LyingPose grid = lying_pose(mesh);
+    const LyingPose rest = lying_pose(mesh, settle);
+    EXPECT_LE(rest.centroid_height_m, grid.centroid_height_m + 1e-12) << index;
+    const Vec3 down = rest.R_world_model.transpose() * -Vec3::UnitZ();
+    EXPECT_NEAR(rest_height(mesh.vertices, mass.centroid, down), rest.centroid_height_m, 1e-12);
+    constexpr double kRestRepeatRad = 1e-4;  // ten times the descent's stopping step
+    EXPECT_GT(roll_to_rest(mesh.vertices, mass.centroid, down).dot(down), std::cos(kRestRepeatRad))
+        << index;
+  }
+}
+
+TEST(Pile, RowLiesOnTheTableWithTheGapBetweenNeighbours) {
+  SyntheticParams sp;
+  sp.kind = FruitKind::kPear;
+  sp.rings = 24;
+  sp.segments = 32;
+  const Mesh pear = make_synthetic_fruit(sp).model.mesh;
+  const std::vector<const Mesh*> row(4, &pear);
+  PileParams params;
+  params.seed = 3;
+  params.row_gap_m = 0.004;
+  const PileResult built = build_pile(row, params);
+  ASSERT_EQ(built.T_world_model.size(), row.size());
+  std::vector<Mesh> world;
+  for (const Mat4& T : built.T_world_model) world.push_back(transform_mesh(pear, T));
+  double previous_x = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < world.size(); ++i) {
+    EXPECT_EQ(built.rests_on[i], -1) << i;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const Vec3& v : world[i].vertices) lowest = std::min(lowest, v.z());
+    EXPECT_NEAR(lowest, 0.0, 1e-12) << i;
+    const double x = transform_point(built.T_world_model[i], mass_properties(pear).centroid).x();
+    EXPECT_GT(x, previous_x) << i;  // in order along +x
+    previous_x = x;
+    if (i == 0) continue;
+    // The gap is left along x between a vertex of one and a triangle of the other, so the
+    // shortest vertex-to-triangle distance, both ways, is at most that, and not much less for
+    // fruit of this size (their facing sides are nearly vertical there).
+    const test::MeshDistance to_previous(world[i - 1], 0.004, 0.01);
+    const test::MeshDistance to_this(world[i], 0.004, 0.01);
+    double gap = std::numeric_limits<double>::infinity();
+    for (const Vec3& v : world[i].vertices) gap = std::min(gap, to_previous.distance(v));
+    for (const Vec3& v : world[i - 1].vertices) gap = std::min(gap, to_this.distance(v));
+    EXPECT_LE(gap, params.row_gap_m + 1e-6) << i;
+    EXPECT_GT(gap, 0.5 * params.row_gap_m) << i;
+    EXPECT_FALSE(meshes_cross(world[i], world[i - 1])) << i;
+  }
+  PileParams bad = params;
+  bad.row_gap_m = -0.001;
+  EXPECT_THROW(build_pile(row, bad), Error);
 }
 
 TEST(Pile, BadInputIsRefused) {

@@ -54,11 +54,6 @@ Eigen::AlignedBox3d box_of(const std::vector<Vec3>& points) {
   return box;
 }
 
-bool overlaps_xy(const Eigen::AlignedBox3d& box, const Vec3& p) {
-  return p.x() >= box.min().x() && p.x() <= box.max().x() && p.y() >= box.min().y() &&
-         p.y() <= box.max().y();
-}
-
 /// The fruits already on the table, as world-frame geometry.
 struct Placed {
   std::vector<std::vector<Vec3>> vertices;
@@ -67,37 +62,50 @@ struct Placed {
   double top_z = 0.0;
 };
 
-/// How far a fruit placed by T can fall, and onto what (-1 = table, else a placed fruit).
+/// How far a fruit placed by T can move along a unit direction, and into what (-1 = the
+/// table or nothing, else a placed fruit). Moving down, the table stops it too.
 struct Fall {
   double distance = std::numeric_limits<double>::infinity();
   int onto = -1;
 };
 
-Fall fall_distance(const Mesh& mesh, const Mat4& T, const Placed& placed,
-                   const detail::RayScene* placed_rays,
-                   const std::shared_ptr<const detail::EmbreeDevice>& device) {
-  const std::vector<Vec3> falling = world_vertices(mesh, T);
+bool overlaps_across(const Eigen::AlignedBox3d& box, const Vec3& p, const Vec3& direction) {
+  // Only a point whose line along `direction` meets the box's cross-section can hit it: the
+  // box's extent in the two other coordinates (directions here are axis-aligned).
+  for (int a = 0; a < 3; ++a) {
+    if (direction[a] != 0.0) continue;
+    if (p[a] < box.min()[a] || p[a] > box.max()[a]) return false;
+  }
+  return true;
+}
+
+Fall travel_distance(const Mesh& mesh, const Mat4& T, const Placed& placed,
+                     const detail::RayScene* placed_rays,
+                     const std::shared_ptr<const detail::EmbreeDevice>& device,
+                     const Vec3& direction) {
+  const std::vector<Vec3> moving = world_vertices(mesh, T);
   Fall fall;
-  for (const Vec3& v : falling) fall.distance = std::min(fall.distance, v.z());  // the table
+  if (direction.z() < 0.0) {
+    for (const Vec3& v : moving) fall.distance = std::min(fall.distance, v.z() / -direction.z());
+  }
   if (placed_rays == nullptr) return fall;
-  const Vec3 down(0, 0, -1), up(0, 0, 1);
-  const Eigen::AlignedBox3d falling_box = box_of(falling);
+  const Eigen::AlignedBox3d moving_box = box_of(moving);
   const Eigen::AlignedBox3d& placed_box = placed_rays->bounds();
-  for (const Vec3& v : falling) {  // vertices of the falling fruit onto placed triangles
-    if (!overlaps_xy(placed_box, v)) continue;
-    const detail::RayHit hit = placed_rays->intersect(v, down, 0.0, fall.distance);
+  for (const Vec3& v : moving) {  // vertices of the moving fruit onto placed triangles
+    if (!overlaps_across(placed_box, v, direction)) continue;
+    const detail::RayHit hit = placed_rays->intersect(v, direction, 0.0, fall.distance);
     if (hit.hit() && hit.t < fall.distance) {
       fall.distance = hit.t;
       fall.onto = static_cast<int>(hit.mesh);
     }
   }
-  detail::RayScene falling_rays(device);
-  falling_rays.add_mesh(falling, mesh.faces);
-  falling_rays.commit();
-  for (std::size_t k = 0; k < placed.vertices.size(); ++k) {  // placed vertices up into it
+  detail::RayScene moving_rays(device);
+  moving_rays.add_mesh(moving, mesh.faces);
+  moving_rays.commit();
+  for (std::size_t k = 0; k < placed.vertices.size(); ++k) {  // placed vertices back into it
     for (const Vec3& w : placed.vertices[k]) {
-      if (!overlaps_xy(falling_box, w)) continue;
-      const detail::RayHit hit = falling_rays.intersect(w, up, 0.0, fall.distance);
+      if (!overlaps_across(moving_box, w, direction)) continue;
+      const detail::RayHit hit = moving_rays.intersect(w, -direction, 0.0, fall.distance);
       if (hit.hit() && hit.t < fall.distance) {
         fall.distance = hit.t;
         fall.onto = static_cast<int>(k);
@@ -136,13 +144,60 @@ Mat4 lifted(Mat4 T, double dz) {
   return T;
 }
 
+/// Of params.candidates seeded drop spots, the rest where the fruit's centroid ends lowest;
+/// `fall` tells what it landed on.
+Mat4 dropped(const Mesh& mesh, const FruitShape& shape, const Placed& placed,
+             const detail::RayScene* placed_rays,
+             const std::shared_ptr<const detail::EmbreeDevice>& device, double drop_radius,
+             const PileParams& params, detail::Random& rng, Fall& fall) {
+  Mat4 best;
+  double best_centroid_z = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < params.candidates; ++c) {
+    const double radius = drop_radius * std::sqrt(rng.uniform());
+    const double angle = 2.0 * std::numbers::pi * rng.uniform();
+    const double yaw = 2.0 * std::numbers::pi * rng.uniform();
+    const Mat4 start =
+        lifted(place_on_table(mesh, shape.mass.centroid, shape.pose.R_world_model, yaw,
+                              radius * std::cos(angle), radius * std::sin(angle)),
+               placed.top_z + kDropHeightM);
+    const Fall f = travel_distance(mesh, start, placed, placed_rays, device, Vec3(0, 0, -1));
+    const Mat4 rest = lifted(start, -f.distance + (f.onto >= 0 ? params.clearance_m : 0));
+    const double centroid_z = transform_point(rest, shape.mass.centroid).z();
+    if (centroid_z < best_centroid_z) {
+      best_centroid_z = centroid_z;
+      best = rest;
+      fall = f;
+    }
+  }
+  return best;
+}
+
+/// The next fruit of a row along x: lying on the table with a seeded yaw, placed beyond the
+/// row's end and slid back along -x until it is `gap` from the fruit it meets.
+Mat4 next_in_row(const Mesh& mesh, const FruitShape& shape, const Placed& placed,
+                 const detail::RayScene* placed_rays,
+                 const std::shared_ptr<const detail::EmbreeDevice>& device, double largest_extent,
+                 double gap, detail::Random& rng) {
+  const double yaw = 2.0 * std::numbers::pi * rng.uniform();
+  Mat4 T = place_on_table(mesh, shape.mass.centroid, shape.pose.R_world_model, yaw, 0.0, 0.0);
+  if (placed_rays == nullptr) return T;
+  const double row_end = placed_rays->bounds().max().x();
+  T(0, 3) += row_end - box_of(world_vertices(mesh, T)).min().x() + largest_extent;
+  const Fall slide = travel_distance(mesh, T, placed, placed_rays, device, Vec3(-1, 0, 0));
+  // A fruit whose outline misses the row's (a narrow one beside a wide one) stops where its
+  // box is `gap` from the row's end.
+  T(0, 3) -= std::isfinite(slide.distance) ? slide.distance - gap : largest_extent - gap;
+  return T;
+}
+
 }  // namespace
 
 PileResult build_pile(const std::vector<const Mesh*>& fruits, const PileParams& params) {
   if (fruits.empty()) throw Error("pile: no fruit to drop");
-  if (params.candidates < 1 || !(params.drop_radius_factor >= 0.0) || !(params.clearance_m > 0.0)) {
+  if (params.candidates < 1 || !(params.drop_radius_factor >= 0.0) || !(params.clearance_m > 0.0) ||
+      !(params.row_gap_m >= 0.0)) {
     throw Error(
-        "pile: needs at least one candidate, a non-negative drop radius and a "
+        "pile: needs at least one candidate, a non-negative drop radius and row gap and a "
         "positive clearance");
   }
   // Shapes, computed once per distinct mesh (copies in a pile share theirs).
@@ -151,7 +206,11 @@ PileResult build_pile(const std::vector<const Mesh*>& fruits, const PileParams& 
   for (const Mesh* mesh : fruits) {
     if (mesh == nullptr) throw Error("pile: null mesh");
     if (shapes.count(mesh) != 0) continue;
-    FruitShape shape{mass_properties(*mesh), lying_pose(*mesh, params.lying), unique_edges(*mesh)};
+    // Each fruit falls in its exact rest on a level table (the grid pose rolled downhill), as
+    // a fruit dropped on a table comes to lie.
+    LyingPoseParams lying = params.lying;
+    lying.settle = true;
+    FruitShape shape{mass_properties(*mesh), lying_pose(*mesh, lying), unique_edges(*mesh)};
     for (const Vec3& v : mesh->vertices) {
       const Vec3 p = shape.pose.R_world_model * (v - shape.mass.centroid);
       largest_extent = std::max(largest_extent, 2.0 * std::hypot(p.x(), p.y()));
@@ -171,26 +230,16 @@ PileResult build_pile(const std::vector<const Mesh*>& fruits, const PileParams& 
     const FruitShape& shape = shapes.at(mesh);
     Mat4 best;
     Fall best_fall;
-    double best_centroid_z = std::numeric_limits<double>::infinity();
-    for (int c = 0; c < params.candidates; ++c) {
-      const double radius = drop_radius * std::sqrt(rng.uniform());
-      const double angle = 2.0 * std::numbers::pi * rng.uniform();
-      const double yaw = 2.0 * std::numbers::pi * rng.uniform();
-      const Mat4 start =
-          lifted(place_on_table(*mesh, shape.mass.centroid, shape.pose.R_world_model, yaw,
-                                radius * std::cos(angle), radius * std::sin(angle)),
-                 placed.top_z + kDropHeightM);
-      const Fall fall = fall_distance(*mesh, start, placed, placed_rays.get(), device);
-      const Mat4 rest = lifted(start, -fall.distance + (fall.onto >= 0 ? params.clearance_m : 0));
-      const double centroid_z = transform_point(rest, shape.mass.centroid).z();
-      if (centroid_z < best_centroid_z) {
-        best_centroid_z = centroid_z;
-        best = rest;
-        best_fall = fall;
-      }
+    double gap = 0.0;
+    if (params.row_gap_m > 0.0) {
+      best = next_in_row(*mesh, shape, placed, placed_rays.get(), device, largest_extent,
+                         params.row_gap_m, rng);
+    } else {
+      best = dropped(*mesh, shape, placed, placed_rays.get(), device, drop_radius, params, rng,
+                     best_fall);
+      gap = best_fall.onto >= 0 ? params.clearance_m : 0.0;
     }
-    double gap = best_fall.onto >= 0 ? params.clearance_m : 0.0;
-    for (int k = 0; placed_rays; ++k) {
+    for (int k = 0; placed_rays && params.row_gap_m == 0.0; ++k) {
       const int crossed = crossed_fruit(*mesh, shape, best, placed, *placed_rays, device);
       if (crossed < 0) break;
       if (k == kMaxLifts) throw Error("pile: cannot separate a fruit from the pile");

@@ -8,6 +8,7 @@
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/rest.hpp"
 #include "fruitmesh/rig/camera.hpp"
 
 namespace fruitmesh::rig {
@@ -103,6 +104,11 @@ LyingPose lying_pose(const Mesh& mesh, const LyingPoseParams& params) {
         best_tilt = tilt_deg;
       }
     }
+  }
+  if (params.settle) {
+    best_down = roll_to_rest(mesh.vertices, mass.centroid, best_down);
+    best_height = rest_height(mesh.vertices, mass.centroid, best_down);
+    best_tilt = std::asin(std::clamp(axis.dot(best_down), -1.0, 1.0)) / kDegToRad;
   }
   // World axes in model coordinates: z up = -down, x = the long axis made horizontal.
   const Vec3 up = -best_down;

@@ -7,6 +7,8 @@
 /// fruits up into the falling one, and the table), and an edge-crossing check (every edge of
 /// one mesh against the other's triangles) lifts the fruit until no surfaces cross. Of a few
 /// candidate spots the one where the fruit ends lowest is kept: a crude stand-in for settling.
+/// With a row gap, the fruits lie on the table in a row along x instead, each with a seeded yaw,
+/// slid against the one before until that gap is left between them (a grading line's lane).
 
 #include <cstdint>
 #include <vector>
@@ -26,7 +28,9 @@ struct PileParams {
   double clearance_m = 1e-6;        ///< gap left at a fruit-fruit contact: Embree meshes are
                                     ///< float (about 4e-9 m at 5 cm), so touching exactly
                                     ///< would read as crossing
-  LyingPoseParams lying;            ///< each fruit falls in its lying pose
+  double row_gap_m = 0.0;           ///< 0: a pile; > 0: a row along x with this gap (along x)
+                                    ///< between neighbours
+  LyingPoseParams lying;            ///< each fruit falls (or lies) in its lying pose, settled
   int threads = 1;                  ///< Embree build threads
 };
 

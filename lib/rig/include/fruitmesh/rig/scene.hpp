@@ -27,6 +27,9 @@ struct LyingPoseParams {
                                ///< tipped toward the tip by up to about this much
   int tilt_steps = 13;         ///< candidate tilts from -max to +max (5 degree steps)
   int roll_steps = 72;         ///< candidate turns about the long axis (5 degree steps)
+  bool settle = false;         ///< roll the lowest candidate downhill to its exact rest (a local
+                               ///< minimum of the centroid height, core/rest.hpp) instead of
+                               ///< keeping the grid's pose, up to 2.5 degrees from it
 };
 
 struct LyingPose {
