@@ -11,6 +11,16 @@ estimated T_camera_model; long axis = angle between the template's long axis (bo
 command's `template_model`) turned by the two rotations (signed axis, so an end-to-end flip
 counts as 180 deg).
 
+Full rotation error: the angle of R_est R_true^T, for the reported pose and, when the command
+reports `alternatives`, the smallest over the pose and its alternatives. A pose is "covered" when
+its full rotation is within ROTATION_OK_DEG, or an alternative is, or its error is within
+COVER_SIGMAS times its `axis_ambiguity.sigma_deg`. Calibration of that sigma: the share of
+found objects whose rotation error is within one and two sigmas (a Gaussian gives 68% and
+95%). Position and the three angles (euler_deg, R = Rz Ry Rx) are also given component by
+component as paper 001's Table 6 does: mean absolute errors over the objects found.
+Duplicates: detections whose nearest true object is already the nearest of another detection
+within TRANSLATION_OK_MM.
+
 Visible fraction of a true object = its pixels in DIR/labels/VIEW.png (label 2 + k) over the
 pixels its silhouette would cover unoccluded: the distinct pixels hit by the truth mesh's
 vertices projected with the view's intrinsics (the mesh's ~8,000 vertices are several per
@@ -33,6 +43,8 @@ import zlib
 TRANSLATION_OK_MM = 5.0
 AXIS_OK_DEG = 5.0
 MIN_VISIBLE = 0.5
+ROTATION_OK_DEG = 10.0
+COVER_SIGMAS = 2.0
 
 
 def read_png8(path, channels):
@@ -133,6 +145,23 @@ def angle_deg(a, b):
     return math.degrees(math.acos(max(-1.0, min(1.0, dot / (na * nb)))))
 
 
+def rotation_deg(A, B):
+    """Angle of the rotation between the 3x3 parts of two 4x4 transforms, degrees."""
+    trace = sum(A[r][c] * B[r][c] for r in range(3) for c in range(3))  # tr(A B^T)
+    return math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1.0) / 2.0))))
+
+
+def euler_deg(T):
+    """(beta, psi, omega) about x, y, z with R = Rz Ry Rx, as fruitmesh's euler_deg."""
+    psi = math.asin(max(-1.0, min(1.0, -T[2][0])))
+    return (math.degrees(math.atan2(T[2][1], T[2][2])), math.degrees(psi),
+            math.degrees(math.atan2(T[1][0], T[0][0])))
+
+
+def wrapped(a):
+    return (a + 180.0) % 360.0 - 180.0
+
+
 def found(rows):
     """(eligible, found) rows: at least MIN_VISIBLE visible; of those, within both bounds."""
     eligible = [r for r in rows if r["visible"] >= MIN_VISIBLE]
@@ -151,7 +180,7 @@ def evaluate_view(root, view, truth, result, mesh_cache):
     for v in labels:
         counts[v] = counts.get(v, 0) + 1
     estimates = [(apply(o["T_camera_model"], c), o) for o in result["objects"]]
-    rows = []
+    rows, claimed = [], {}
     for k, obj in enumerate(truth["objects"]):
         mesh = os.path.join(root, obj["mesh"])
         if mesh not in mesh_cache:
@@ -161,13 +190,48 @@ def evaluate_view(root, view, truth, result, mesh_cache):
         visible = min(1.0, counts.get(2 + k, 0) / full) if full else 0.0
         centre = apply(T, c)
         true_axis = rotate(T, axis)
+        row = {"object": k, "visible": visible, "t_mm": None, "axis_deg": None}
         best = None
-        for est_centre, o in estimates:
+        for j, (est_centre, o) in enumerate(estimates):
             d = math.dist(centre, est_centre) * 1e3
             if best is None or d < best[0]:
-                best = (d, angle_deg(true_axis, rotate(o["T_camera_model"], axis)))
-        rows.append({"object": k, "visible": visible,
-                     "t_mm": best[0] if best else None, "axis_deg": best[1] if best else None})
+                best = (d, j, o, est_centre)
+        if best:
+            d, j, o, est_centre = best
+            E = o["T_camera_model"]
+            alternatives = [a["T_camera_model"] for a in o.get("alternatives", [])]
+            rot = rotation_deg(E, T)
+            row.update({
+                "t_mm": d,
+                "axis_deg": angle_deg(true_axis, rotate(E, axis)),
+                "rot_deg": rot,
+                "rot_alt_deg": min([rot] + [rotation_deg(A, T) for A in alternatives]),
+                "alternatives": [[rotation_deg(a["T_camera_model"], T), a["score"]]
+                                 for a in o.get("alternatives", [])],
+                "score": o.get("score"),
+                "sigma_deg": o.get("axis_ambiguity", {}).get("sigma_deg"),
+                "dxyz_mm": [1e3 * abs(a - b) for a, b in zip(est_centre, centre)],
+                "deuler_deg": [abs(wrapped(a - b)) for a, b in zip(euler_deg(E), euler_deg(T))],
+            })
+            if d < TRANSLATION_OK_MM:
+                claimed[j] = claimed.get(j, 0) + 1
+        rows.append(row)
+    # A detection nearest to no true object within the bound, or the nearest of two, counts once
+    # per extra claim; detections left unclaimed are not duplicates (they are counted apart).
+    for row in rows:
+        row["duplicates"] = 0
+    if rows:
+        near = [0] * len(estimates)
+        for j, (est_centre, _) in enumerate(estimates):
+            d_min, k_min = min((math.dist(apply(o["T_camera_model"], c), est_centre) * 1e3, k)
+                               for k, o in enumerate(truth["objects"]))
+            if d_min < TRANSLATION_OK_MM:
+                near[j] = k_min + 1
+        taken = {}
+        for k in near:
+            if k:
+                taken[k] = taken.get(k, 0) + 1
+        rows[0]["duplicates"] = sum(n - 1 for n in taken.values())
     return rows
 
 
@@ -179,6 +243,7 @@ def main():
     ap.add_argument("--count", type=int, help="pass --count N to fruitmesh register")
     ap.add_argument("--extra", default="", help="more arguments for fruitmesh register")
     ap.add_argument("--json", action="store_true", help="print one JSON summary")
+    ap.add_argument("--objects-out", help="write every true object's row (errors, sigma) as JSON")
     args = ap.parse_args()
     poses = json.load(open(os.path.join(args.dataset, "poses.json")))
     mesh_cache = {}
@@ -202,15 +267,33 @@ def main():
         detect_ms.append(result["timings_ms"]["detect"])
         eligible, ok = found(rows)
         if not args.json:
-            errs = " ".join("%d:%.0f%%/%s/%s" % (
+            errs = " ".join("%d:%.0f%%/%s/%s/%s" % (
                 r["object"], 100 * r["visible"],
                 "-" if r["t_mm"] is None else "%.1fmm" % r["t_mm"],
-                "-" if r["axis_deg"] is None else "%.1fdeg" % r["axis_deg"]) for r in rows)
+                "-" if r["axis_deg"] is None else "%.1fdeg" % r["axis_deg"],
+                "-" if r["t_mm"] is None else "rot%.0f(alt%.0f,s%.1f)" % (
+                    r["rot_deg"], r["rot_alt_deg"], r["sigma_deg"] or 0)) for r in rows)
             print("%s: %d found of %d eligible, %d detected, detect %.1f ms, wall %.0f ms | %s" % (
                 view, len(ok), len(eligible), len(result["objects"]),
                 result["timings_ms"]["detect"], wall, errs))
         all_rows += rows
+    if args.objects_out:
+        with open(args.objects_out, "w") as f:
+            json.dump(all_rows, f, indent=1)
     eligible, ok = found(all_rows)
+    rotation_ok = [r for r in ok if r["rot_deg"] < ROTATION_OK_DEG]
+    uncovered = [r for r in ok if r["rot_deg"] >= ROTATION_OK_DEG
+                 and r["rot_alt_deg"] >= ROTATION_OK_DEG
+                 and not (r["sigma_deg"] is not None and r["rot_deg"] <= COVER_SIGMAS * r["sigma_deg"])]
+    with_sigma = [r for r in ok if r["sigma_deg"]]
+
+    def within(n):
+        return (sum(1 for r in with_sigma if r["rot_deg"] <= n * r["sigma_deg"]) / len(with_sigma)
+                if with_sigma else None)
+
+    def mean_of(key, i):
+        return sum(r[key][i] for r in ok) / len(ok) if ok else None
+
     summary = {
         "views": len(times),
         "objects": len(all_rows),
@@ -219,6 +302,15 @@ def main():
         "found_rate": len(ok) / len(eligible) if eligible else None,
         "mean_translation_mm": sum(r["t_mm"] for r in ok) / len(ok) if ok else None,
         "mean_axis_deg": sum(r["axis_deg"] for r in ok) / len(ok) if ok else None,
+        "rotation_ok": len(rotation_ok),
+        "rotation_ok_rate": len(rotation_ok) / len(ok) if ok else None,
+        "uncovered": len(uncovered),
+        "within_1_sigma": within(1),
+        "within_2_sigma": within(2),
+        "mean_abs_xyz_mm": [mean_of("dxyz_mm", i) for i in range(3)],
+        "mean_abs_euler_deg": [mean_of("deuler_deg", i) for i in range(3)],
+        "mean_rotation_deg": sum(r["rot_deg"] for r in ok) / len(ok) if ok else None,
+        "duplicates": sum(r["duplicates"] for r in all_rows),
         "mean_detect_ms": sum(detect_ms) / len(detect_ms) if detect_ms else None,
         "mean_wall_ms": sum(times) / len(times) if times else None,
     }
@@ -231,6 +323,19 @@ def main():
                   100 * (summary["found_rate"] or 0), summary["mean_translation_mm"] or math.nan,
                   summary["mean_axis_deg"] or math.nan, summary["mean_detect_ms"] or math.nan,
                   summary["mean_wall_ms"] or math.nan))
+        print("full rotation within %.0f deg: %d of %d found (%.1f%%); off and not covered by an "
+              "alternative or %.0f sigma: %d; rotation error within 1 / 2 sigma: %s / %s; "
+              "duplicates: %d" % (
+                  ROTATION_OK_DEG, summary["rotation_ok"], summary["found"],
+                  100 * (summary["rotation_ok_rate"] or 0), COVER_SIGMAS, summary["uncovered"],
+                  "-" if summary["within_1_sigma"] is None else "%.0f%%" % (100 * summary["within_1_sigma"]),
+                  "-" if summary["within_2_sigma"] is None else "%.0f%%" % (100 * summary["within_2_sigma"]),
+                  summary["duplicates"]))
+        if ok:
+            print("mean absolute errors over the found: x %.2f y %.2f z %.2f mm; beta %.2f psi %.2f "
+                  "omega %.2f deg; full rotation %.2f deg" % (
+                      *summary["mean_abs_xyz_mm"], *summary["mean_abs_euler_deg"],
+                      summary["mean_rotation_deg"]))
 
 
 if __name__ == "__main__":

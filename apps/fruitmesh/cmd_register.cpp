@@ -118,9 +118,11 @@ void run_register(const RegisterOptions& o) {
       const Vec3 e = euler_xyz_deg(T.topLeftCorner<3, 3>());
       std::printf(
           "  #%d at (%.1f, %.1f, %.1f) mm, angles (%.1f, %.1f, %.1f) deg, fitness %.2f, rmse "
-          "%.2f mm, visible %.0f%%, long-axis spin sigma %.1f deg\n",
+          "%.2f mm, visible %.0f%%, long-axis spin sigma %.1f deg, %zu alternative spins, on "
+          "%s\n",
           d.pick_order, c.x(), c.y(), c.z(), e.x(), e.y(), e.z(), d.fitness, d.rmse_m * kMm,
-          100.0 * d.visible_fraction, d.axis_sigma_deg);
+          100.0 * d.visible_fraction, d.axis_sigma_deg, d.alternatives.size(),
+          d.on_table ? "the table" : "another object");
     }
     return;
   }
@@ -146,6 +148,18 @@ void run_register(const RegisterOptions& o) {
     object["visible_fraction"] = d.visible_fraction;
     object["points"] = d.points;
     object["axis_ambiguity"] = {{"sigma_deg", d.axis_sigma_deg}, {"constraint", d.axis_constraint}};
+    object["score"] = d.spin_weight;
+    Json alternatives = Json::array();
+    for (const PoseAlternative& a : d.alternatives) {
+      Json alternative;
+      alternative["T_camera_model"] = matrix_json(a.T_camera_model);
+      if (T_base_camera) alternative["T_base_model"] = matrix_json(T_out_camera * a.T_camera_model);
+      alternative["score"] = a.weight;
+      alternatives.push_back(alternative);
+    }
+    object["alternatives"] = alternatives;
+    object["support"] = d.on_table ? "table" : "other";
+    object["clearance_mm"] = d.clearance_m * kMm;
     object["icp"] = {{"iterations", d.icp_iterations}, {"converged", d.converged}};
     object["cluster"] = d.cluster;
     objects.push_back(object);

@@ -23,6 +23,7 @@
 #include "fruitmesh/register/pile.hpp"
 #include "fruitmesh/register/registration.hpp"
 #include "fruitmesh/rig/camera.hpp"
+#include "fruitmesh/rig/noise.hpp"
 #include "fruitmesh/rig/pile.hpp"
 #include "fruitmesh/rig/render.hpp"
 #include "fruitmesh/rig/synthetic.hpp"
@@ -302,6 +303,43 @@ TEST(Icp, KnownTransformRegisteredBackInBothDirections) {
   EXPECT_THROW(icp(points, KdTree({}), {}, T, plane), Error);
 }
 
+TEST(Icp, PlanarMotionIsRecoveredAndNeverTips) {
+  std::vector<Vec3> points, normals;
+  ellipsoid_points(0.05, 0.035, 0.03, 3, points, normals);
+  IcpParams params;
+  params.max_iterations = 100;
+  params.translation_tolerance_m = 1e-12;
+  params.rotation_tolerance_rad = 1e-12;
+  params.planar_normal = Vec3::UnitZ();
+  // A planar truth (turned about z, shifted in x and y) from a planar start 2 degrees and
+  // 2 mm off: recovered as a free ICP would be.
+  const Mat4 T = make_transform(Vec3::UnitZ(), 0.3, Vec3(0.01, -0.02, 0.0));
+  std::vector<Vec3> moved, moved_normals;
+  move_points(T, points, normals, moved, moved_normals);
+  const Mat4 start =
+      make_transform(Vec3::UnitZ(), 2.0 * std::numbers::pi / 180.0, Vec3(0.002, 0.001, 0.0)) * T;
+  const IcpResult planar = icp(points, KdTree(moved), moved_normals, start, params);
+  EXPECT_TRUE(planar.converged);
+  EXPECT_LT((planar.T_target_source - T).cwiseAbs().maxCoeff(), kKnownTransformTolerance);
+  // A truth tipped 5 degrees out of the plane: every step stays planar, so the result differs
+  // from the start by a turn about z and a shift across it only, to rounding.
+  const Mat4 tipped =
+      make_transform(Vec3::UnitX(), 5.0 * std::numbers::pi / 180.0, Vec3::Zero()) * T;
+  std::vector<Vec3> tipped_points, tipped_normals;
+  move_points(tipped, points, normals, tipped_points, tipped_normals);
+  const IcpResult held = icp(points, KdTree(tipped_points), tipped_normals, start, params);
+  const Mat4 motion = held.T_target_source * start.inverse();
+  EXPECT_LT((motion.topLeftCorner<3, 3>() * Vec3::UnitZ() - Vec3::UnitZ()).norm(),
+            kRoundingTolerance);
+  EXPECT_LT(std::abs(motion(2, 3)), kRoundingTolerance);
+  IcpParams bad = params;
+  bad.planar_normal = Vec3(0, 0, 2);
+  EXPECT_THROW(icp(points, KdTree(moved), moved_normals, start, bad), Error);
+  bad.planar_normal = Vec3::UnitZ();
+  bad.method = IcpMethod::kPointToPoint;
+  EXPECT_THROW(icp(points, KdTree(moved), moved_normals, start, bad), Error);
+}
+
 TEST(CoarseRegistration, RansacAndCliqueRecoverATransformFromNoisyMatches) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
@@ -375,32 +413,119 @@ struct RenderedPile {
   PointCloud cloud;
 };
 
+// `fruit` posed by each T_world_model, seen from `height_m` straight above `target`, as the
+// cloud of the depth (with `noise`'s model applied when it is given).
+RenderedPile render_top_down(const Mesh& fruit, const std::vector<Mat4>& T_world_model,
+                             const Vec3& target, double height_m,
+                             const rig::NoiseParams* noise = nullptr) {
+  auto model = std::make_shared<rig::FruitModel>();
+  model->mesh = fruit;
+  rig::Scene scene;
+  for (const Mat4& T : T_world_model) scene.objects.push_back({model, T});
+  rig::Camera camera;
+  camera.T_world_camera = rig::top_down_camera_pose(target, height_m, 0.0);
+  const rig::RenderedView view = rig::render_view(scene, camera);
+  const std::vector<double> depth = noise ? rig::apply_noise(view, *noise).depth_m : view.depth_m;
+  RenderedPile out;
+  out.pear = fruit;
+  for (int v = 0; v < view.height(); ++v) {
+    for (int u = 0; u < view.width(); ++u) {
+      const double z = depth[static_cast<std::size_t>(v * view.width() + u)];
+      if (z > 0.0) out.cloud.points.push_back(view.back_project(u, v, z));
+    }
+  }
+  const Mat4 T_camera_world = rigid_inverse(camera.T_world_camera);
+  for (const Mat4& T : T_world_model) out.T_camera_model.push_back(T_camera_world * T);
+  return out;
+}
+
 RenderedPile render_pile(int count) {
   rig::SyntheticParams sp;
   sp.kind = rig::FruitKind::kPear;
   sp.rings = 32;
   sp.segments = 48;
-  auto model = std::make_shared<rig::FruitModel>(rig::make_synthetic_fruit(sp).model);
-  RenderedPile out;
-  out.pear = model->mesh;
-  std::vector<const Mesh*> drop(static_cast<std::size_t>(count), &model->mesh);
+  const Mesh pear = rig::make_synthetic_fruit(sp).model.mesh;
   rig::PileParams pile_params;
   pile_params.seed = 4;
-  const rig::PileResult pile = rig::build_pile(drop, pile_params);
-  rig::Scene scene;
-  for (const Mat4& T : pile.T_world_model) scene.objects.push_back({model, T});
-  rig::Camera camera;
-  camera.T_world_camera = rig::top_down_camera_pose(Vec3::Zero(), 0.45, 0.0);
-  const rig::RenderedView view = rig::render_view(scene, camera);
-  for (int v = 0; v < view.height(); ++v) {
-    for (int u = 0; u < view.width(); ++u) {
-      const double z = view.depth_m[static_cast<std::size_t>(v * view.width() + u)];
-      if (z > 0.0) out.cloud.points.push_back(view.back_project(u, v, z));
-    }
+  const rig::PileResult pile = rig::build_pile(
+      std::vector<const Mesh*>(static_cast<std::size_t>(count), &pear), pile_params);
+  return render_top_down(pear, pile.T_world_model, Vec3::Zero(), 0.45);
+}
+
+// A pear bent sideways along its axis and flattened across it: no symmetry but a mirror plane,
+// so its spin about the long axis can be told from a view, if only just (as the YCB pear's
+// can: with the spin stage off, two of these six are spun 11-15 degrees with a 2 degree
+// sigma).
+Mesh bent_pear() {
+  rig::SyntheticParams sp;
+  sp.kind = rig::FruitKind::kPear;
+  sp.rings = 32;
+  sp.segments = 48;
+  Mesh mesh = rig::make_synthetic_fruit(sp).model.mesh;
+  double height = 0.0;
+  for (const Vec3& v : mesh.vertices) height = std::max(height, v.z());
+  for (Vec3& v : mesh.vertices) {
+    const double t = v.z() / height;
+    v.x() += 0.08 * height * t * t;  // the neck bends 8% of the length to one side
+    v.y() *= 0.92;
   }
-  const Mat4 T_camera_world = rigid_inverse(camera.T_world_camera);
-  for (const Mat4& T : pile.T_world_model) out.T_camera_model.push_back(T_camera_world * T);
-  return out;
+  return mesh;
+}
+
+// A row of `count` copies on the table, 3 mm apart, seen from 0.6 m by the SR300 model (about
+// 3 mm axial sigma there).
+RenderedPile render_row(const Mesh& fruit, int count) {
+  rig::PileParams params;
+  params.seed = 5;
+  params.row_gap_m = 0.003;
+  const rig::PileResult row =
+      rig::build_pile(std::vector<const Mesh*>(static_cast<std::size_t>(count), &fruit), params);
+  Vec3 centre = Vec3::Zero();
+  for (const Mat4& T : row.T_world_model) centre += T.topRightCorner<3, 1>() / count;
+  const rig::NoiseParams sr300 = rig::noise_preset(rig::NoiseModel::kSr300);
+  return render_top_down(fruit, row.T_world_model, Vec3(centre.x(), centre.y(), 0.0), 0.6, &sr300);
+}
+
+double rotation_deg(const Mat4& a, const Mat4& b) {
+  const Mat3 d = a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>();
+  return Eigen::AngleAxisd(d).angle() * 180.0 / std::numbers::pi;
+}
+
+TEST(Pile, SpinOfRowFruitIsRightOrAdmitted) {
+  const RenderedPile row = render_row(bent_pear(), 6);
+  const PoseTemplate model(row.pear);
+  const DetectResult result = detect_objects(model, row.cloud);
+  ASSERT_EQ(result.objects.size(), 6U);
+  // The acceptance bounds of the registration issue: found within 5 mm and 5 degrees of the
+  // axis; the full rotation within 10 degrees, or the error admitted by an alternative within
+  // 10 degrees or by twice the reported spin sigma (a 95% interval).
+  constexpr double kFoundMm = 5.0, kAxisDeg = 5.0, kRotationDeg = 10.0, kCoverSigmas = 2.0;
+  // Resting on the table, the pose is seated on it: the fitted table plane is within its
+  // noise (a few tenths of a millimetre after fitting thousands of points) of the true one.
+  constexpr double kClearanceM = 1e-3;
+  for (const Mat4& truth : row.T_camera_model) {
+    const Vec3 centre = apply(truth, model.centroid());
+    const DetectedObject* found = &result.objects.front();
+    for (const DetectedObject& o : result.objects) {
+      if ((o.centre_camera - centre).norm() < (found->centre_camera - centre).norm()) found = &o;
+    }
+    EXPECT_LT((found->centre_camera - centre).norm() * 1e3, kFoundMm);
+    const Vec3 a = truth.topLeftCorner<3, 3>() * model.long_axis();
+    const Vec3 b = found->T_camera_model.topLeftCorner<3, 3>() * model.long_axis();
+    EXPECT_LT(std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi, kAxisDeg);
+    const double error = rotation_deg(found->T_camera_model, truth);
+    double nearest_alternative = std::numeric_limits<double>::infinity();
+    for (const PoseAlternative& alt : found->alternatives) {
+      nearest_alternative = std::min(nearest_alternative, rotation_deg(alt.T_camera_model, truth));
+      EXPECT_GT(alt.weight, 0.0);
+      EXPECT_LT(alt.weight, found->spin_weight + 1e-12);
+    }
+    EXPECT_TRUE(error < kRotationDeg || nearest_alternative < kRotationDeg ||
+                error <= kCoverSigmas * found->axis_sigma_deg)
+        << "spun " << error << " deg, sigma " << found->axis_sigma_deg;
+    EXPECT_TRUE(found->on_table);
+    EXPECT_LT(std::abs(found->clearance_m), kClearanceM);
+  }
 }
 
 TEST(Pile, FindsEveryPearOfARenderedPileAndOrdersThemByHeight) {
@@ -426,8 +551,11 @@ TEST(Pile, FindsEveryPearOfARenderedPileAndOrdersThemByHeight) {
     const Vec3 b = found->T_camera_model.topLeftCorner<3, 3>() * model.long_axis();
     EXPECT_LT(std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi,
               kAxisToleranceDeg);
-    // A surface of revolution gives ICP nothing about its axis: the figure must say so.
+    // A surface of revolution gives ICP nothing about its axis: the figures must say so.
+    constexpr double kUnknownSpinDeg = 30.0;
     EXPECT_LT(found->axis_constraint, 0.05);
+    EXPECT_TRUE(found->axis_sigma_deg > kUnknownSpinDeg || !found->alternatives.empty())
+        << found->axis_sigma_deg;
   }
   for (std::size_t k = 0; k < result.objects.size(); ++k) {
     EXPECT_EQ(result.objects[k].pick_order, static_cast<int>(k) + 1);
@@ -460,10 +588,23 @@ TEST(RegisterCommand, JsonContractBaseFrameAndBadInput) {
   ASSERT_EQ(camera.exit_code, 0) << camera.err;
   const nlohmann::json j = nlohmann::json::parse(camera.out);
   ASSERT_EQ(j["objects"].size(), 3U);
-  for (const char* key : {"T_camera_model", "position_mm", "euler_deg", "fitness", "rmse_mm",
-                          "pick_order", "axis_ambiguity"}) {
+  for (const char* key :
+       {"T_camera_model", "position_mm", "euler_deg", "fitness", "rmse_mm", "pick_order",
+        "axis_ambiguity", "score", "alternatives", "support", "clearance_mm"}) {
     EXPECT_TRUE(j["objects"][0].contains(key)) << key;
   }
+  int on_table = 0;
+  for (const auto& o : j["objects"]) {
+    EXPECT_TRUE(o["support"] == "table" || o["support"] == "other") << o["support"];
+    on_table += o["support"] == "table" ? 1 : 0;
+    EXPECT_GT(o["score"].get<double>(), 0.0);
+    EXPECT_LE(o["score"].get<double>(), 1.0);
+    for (const auto& alt : o["alternatives"]) {
+      EXPECT_EQ(alt["T_camera_model"].size(), 4U);
+      EXPECT_LE(alt["score"].get<double>(), o["score"].get<double>());
+    }
+  }
+  EXPECT_GT(on_table, 0);  // the pile's lowest pear lies on the table
   EXPECT_TRUE(j.contains("timings_ms"));
   const test::CommandResult base =
       test::run_command(args + " --T-base-camera '" + (dir / "T.json").string() + "'");

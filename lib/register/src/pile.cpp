@@ -12,13 +12,18 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "depth_grid.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/normals.hpp"
+#include "fruitmesh/core/rest.hpp"
 #include "fruitmesh/segment/clusters.hpp"
 #include "fruitmesh/segment/segment.hpp"
+#include "spin.hpp"
 
 namespace fruitmesh {
 namespace {
+
+using detail::DepthGrid;
 
 class Clock {
  public:
@@ -30,6 +35,9 @@ class Clock {
  private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
+
+// Two rests whose down directions are closer than this are one (core/rest.hpp's default merge).
+constexpr double kSameRestRad = 0.02;
 
 // Integer voxel key of a point (21 bits per axis around the origin, enough for +-1 km at 1 mm).
 std::int64_t voxel_key(const Vec3& p, double voxel) {
@@ -194,38 +202,6 @@ Vec3 rotation_information(const std::vector<Vec3>& model_points, const PoseTempl
   return info;
 }
 
-// The nearest observed depth along each viewing direction: a grid over (x / z, y / z) holding
-// the smallest camera z of the scene points in each cell. A posed template whose camera-facing
-// surface lies clearly in front of what the camera saw through that cell cannot be there.
-class DepthGrid {
- public:
-  DepthGrid(const std::vector<Vec3>& points, double cell_rad) : cell_(cell_rad) {
-    nearest_.reserve(points.size());
-    for (const Vec3& p : points) {
-      if (p.z() <= 0.0) continue;
-      const auto [it, fresh] = nearest_.try_emplace(key(p), p.z());
-      if (!fresh) it->second = std::min(it->second, p.z());
-    }
-  }
-  // The smallest observed z in the point's cell, or 0 when the cell saw nothing.
-  double observed_z(const Vec3& p) const {
-    if (p.z() <= 0.0) return 0.0;
-    const auto it = nearest_.find(key(p));
-    return it == nearest_.end() ? 0.0 : it->second;
-  }
-
- private:
-  std::int64_t key(const Vec3& p) const {
-    constexpr std::int64_t kOffset = 1 << 30;
-    const auto cell = [&](double t) {
-      return static_cast<std::int64_t>(std::floor(t / cell_)) + kOffset;
-    };
-    return (cell(p.x() / p.z()) << 32) | cell(p.y() / p.z());
-  }
-  double cell_;
-  std::unordered_map<std::int64_t, double> nearest_;
-};
-
 // Fills in an object's pose and fit figures from its final ICP and the scene points it
 // explains (camera frame).
 void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>& explained,
@@ -242,18 +218,18 @@ void describe(DetectedObject& o, const IcpResult& fine, const std::vector<Vec3>&
   o.surface_centroid_camera = centroid / static_cast<double>(std::max<std::size_t>(1, o.points));
 }
 
-// The long-axis ambiguity of an object's final pose, from the scene points it explains.
-void assess_axis(DetectedObject& o, const std::vector<Vec3>& explained, const PoseTemplate& model,
-                 double explain_distance) {
+// How much the spin about the long axis is constrained, from the scene points an object's final
+// pose explains: sum J_i^2 about the long axis over the mean about the other two principal
+// axes, with J_i = n_i . (a x (p_i - c)) a point-to-plane residual's derivative in the angle.
+double axis_constraint(const DetectedObject& o, const std::vector<Vec3>& explained,
+                       const PoseTemplate& model, double explain_distance) {
   const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
   std::vector<Vec3> in_model;
   in_model.reserve(explained.size());
   for (const Vec3& q : explained) in_model.push_back(transform_point(T_model_camera, q));
   const Vec3 info = rotation_information(in_model, model, explain_distance);
-  o.axis_sigma_deg =
-      info[0] > 0.0 ? o.rmse_m / std::sqrt(info[0]) * 180.0 / std::numbers::pi : 180.0;
   const double others = 0.5 * (info[1] + info[2]);
-  o.axis_constraint = others > 0.0 ? info[0] / others : 0.0;
+  return others > 0.0 ? info[0] / others : 0.0;
 }
 
 struct Candidate {
@@ -574,6 +550,17 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   pp.distance_step_m = pair_spacing_m_;
   pp.cluster_distance_m = pair_spacing_m_;
   ppf_ = std::make_unique<PpfModel>(pair_points.points, pair_points.normals, pp);
+  // Rests sought on the feature points (few, so the descents are cheap), each then rolled to
+  // its exact rest on the mesh's vertices, whose support function is the mesh's own.
+  for (const Vec3& coarse :
+       fruitmesh::rest_directions(features.points, centroid_, params.rest_starts, kSameRestRad)) {
+    const Vec3 d = roll_to_rest(mesh.vertices, centroid_, coarse);
+    if (std::none_of(rest_directions_.begin(), rest_directions_.end(),
+                     [&](const Vec3& e) { return e.dot(d) > std::cos(kSameRestRad); })) {
+      rest_directions_.push_back(d);
+      rest_heights_m_.push_back(rest_height(mesh.vertices, centroid_, d));
+    }
+  }
   dense_ = KdTree(std::move(points));
   dense_normals_ = std::move(normals);
   if (params.fpfh) {
@@ -696,13 +683,32 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   out.timings_ms.emplace_back("search", match_clock.ms());
   Clock joint_clock;
   joint_refinement(found, above.points, model, context);
+  out.timings_ms.emplace_back("joint", joint_clock.ms());
+  Clock spin_clock;
+  const DepthGrid wide_grid(scene.points, voxel / std::max(median_z, voxel), true);
+  detail::SpinContext spin{model, wide_grid, out.plane.plane, icp_fine};
+  spin.support_distance = p.support_factor * fv;
+  spin.points_per_sample = (fv / voxel) * (fv / voxel);  // a feature sample covers fv^2
+  spin.steps = p.spin_steps;
+  spin.max_points = p.max_icp_points;
+  spin.candidate_iterations = p.verify_iterations;
+  spin.polish_iterations = p.polish_iterations;
+  spin.residual_inflation = p.residual_inflation;
+  spin.min_weight = p.min_alternative_weight;
   for (Found& f : found) {
+    const detail::SpinResult r = detail::resolve_spin(f.object.T_camera_model, f.explained, spin);
+    if (r.fit.iterations > 0) describe(f.object, r.fit, f.explained, model);
+    f.object.axis_sigma_deg = r.sigma_deg;
+    f.object.spin_weight = r.weight;
+    f.object.alternatives = r.alternatives;
+    f.object.clearance_m = r.clearance_m;
+    f.object.on_table = r.on_table;
     f.object.height_m = out.plane.plane.signed_distance_m(f.object.centre_camera);
     f.object.visible_fraction = visible_fraction(f.object, f.explained, model, voxel);
-    assess_axis(f.object, f.explained, model, explain);
+    f.object.axis_constraint = axis_constraint(f.object, f.explained, model, explain);
     out.objects.push_back(f.object);
   }
-  out.timings_ms.emplace_back("joint", joint_clock.ms());
+  out.timings_ms.emplace_back("spin", spin_clock.ms());
   assign_pick_order(out.objects, p.height_tie_factor * model.extents_m()[2]);
   return out;
 }

@@ -184,12 +184,19 @@ void check_icp(const KdTree& target, const std::vector<Vec3>& normals, const Icp
       p.max_iterations < 1) {
     throw Error("icp: distances, trim_sigma and max_iterations must be positive");
   }
+  if (p.planar_normal != Vec3::Zero() &&
+      (p.method != IcpMethod::kPointToPlane || !(std::fabs(p.planar_normal.norm() - 1.0) < 1e-6))) {
+    throw Error("icp: planar motion needs point-to-plane ICP and a unit normal");
+  }
 }
 
 // The linearised point-to-plane step: the small motion (rotation vector, translation)
-// minimising sum ((p + omega x p + t - q) . n)^2, applied as an exact rotation.
+// minimising sum ((p + omega x p + t - q) . n)^2, applied as an exact rotation. With a planar
+// normal u the motion is restricted to omega = theta u and t perpendicular to u: the normal
+// equations are solved in that three-dimensional subspace.
 Mat4 point_to_plane_step(const std::vector<Vec3>& p, const std::vector<Vec3>& q,
-                         const std::vector<Vec3>& n, const std::vector<double>& w) {
+                         const std::vector<Vec3>& n, const std::vector<double>& w,
+                         const Vec3& planar_normal) {
   Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -198,7 +205,17 @@ Mat4 point_to_plane_step(const std::vector<Vec3>& p, const std::vector<Vec3>& q,
     A += w[i] * J * J.transpose();
     b += w[i] * J * (q[i] - p[i]).dot(n[i]);
   }
-  const Eigen::Matrix<double, 6, 1> x = A.ldlt().solve(b);
+  Eigen::Matrix<double, 6, 1> x;
+  if (planar_normal == Vec3::Zero()) {
+    x = A.ldlt().solve(b);
+  } else {
+    const Vec3 e1 = planar_normal.unitOrthogonal(), e2 = planar_normal.cross(e1);
+    Eigen::Matrix<double, 6, 3> basis = Eigen::Matrix<double, 6, 3>::Zero();
+    basis.block<3, 1>(0, 0) = planar_normal;
+    basis.block<3, 1>(3, 1) = e1;
+    basis.block<3, 1>(3, 2) = e2;
+    x = basis * (basis.transpose() * A * basis).ldlt().solve(basis.transpose() * b);
+  }
   Mat4 step = Mat4::Identity();
   const Vec3 omega = x.head<3>();
   if (omega.norm() > 0.0) {
@@ -326,7 +343,7 @@ IcpResult icp(const std::vector<Vec3>& source, const KdTree& target,
       step = next * out.T_target_source.inverse();
       out.T_target_source = next;
     } else {
-      step = point_to_plane_step(p, q, n, w);
+      step = point_to_plane_step(p, q, n, w, params.planar_normal);
       out.T_target_source = step * out.T_target_source;
     }
     // The gate follows the pair distances, not the point-to-plane residual: that one ignores

@@ -4,7 +4,9 @@
 /// (Euclidean), and in each cluster fruit found one at a time against a template mesh (pose
 /// hypotheses from point-pair voting or FPFH matches, verified and refined by ICP), each
 /// fruit's points removed before the next is sought, so touching fruit in one cluster are
-/// found too; a joint refinement; then the pick order. Every length parameter is derived from
+/// found too; a joint refinement; the spin about each fruit's long axis resolved among its rests
+/// on the table (or its turns, off it) by the points, the free space and the table, its rivals
+/// reported; then the pick order. Every length parameter is derived from
 /// the template's size, so no number is tuned to one fruit. docs/registration.md has the
 /// method and the measurements behind the defaults.
 
@@ -39,6 +41,9 @@ struct TemplateParams {
   std::size_t normal_k = 16;             ///< neighbours for scene normals (eqs. 1-2): about a 2
                                          ///< voxel radius, wide against the noise
   std::uint64_t seed = 1;                ///< surface sampling seed
+  int rest_starts = 200;                 ///< descents seeking the template's rests on a table
+                                         ///< (core/rest.hpp): ~14 degrees apart, finer than
+                                         ///< any rest's basin on a fruit
   bool fpfh = true;  ///< compute the template's FPFH: the FPFH detect methods need it, point-pair
                      ///< voting does not and skips its cost
 };
@@ -71,6 +76,11 @@ class PoseTemplate {
   Vec3 long_axis() const { return axes_.col(0); }  ///< unit first principal axis of the surface
   Mat3 axes() const { return axes_; }              ///< principal axes, columns, long first
   Vec3 extents_m() const { return extents_m_; }    ///< surface extent along each of them
+  /// The down directions (template frame, unit) of every rest on a level table, lowest
+  /// centroid first: how the fruit can lie when nothing but the table holds it.
+  const std::vector<Vec3>& rest_directions() const { return rest_directions_; }
+  /// The centroid's height above the table in each rest (core/rest.hpp's h), same order.
+  const std::vector<double>& rest_heights_m() const { return rest_heights_m_; }
 
  private:
   TemplateParams params_;
@@ -86,6 +96,8 @@ class PoseTemplate {
   Mat3 axes_ = Mat3::Identity();
   Vec3 extents_m_ = Vec3::Zero();
   double radius_m_ = 0.0;
+  std::vector<Vec3> rest_directions_;
+  std::vector<double> rest_heights_m_;
 };
 
 /// Where pose hypotheses come from (each is then verified by ICP and the points it explains).
@@ -145,14 +157,29 @@ struct DetectParams {
                                ///< Measured on 330 pears: 2 passes found as many, with mean
                                ///< errors 0.51 mm / 0.91 deg against 0.54 mm / 0.97 deg, for
                                ///< 12% more detection time
-  std::size_t refine_candidates = 3;  ///< verified hypotheses given a full ICP
-  int verify_iterations = 6;          ///< ICP steps spent on each coarse hypothesis before the
-                                      ///< best is refined
-  double height_tie_factor = 0.25;    ///< pick order: heights within this share of the
-                                      ///< template's smallest principal extent count as one
-                                      ///< layer, ordered by visibility
-  double voxel_factor = 0.5;          ///< scene voxel for everything after the plane, in feature
-                                      ///< voxels: thins 1 mm pixels where noise exceeds them
+  std::size_t refine_candidates = 3;     ///< verified hypotheses given a full ICP
+  int verify_iterations = 6;             ///< ICP steps spent on each coarse hypothesis before the
+                                         ///< best is refined
+  double height_tie_factor = 0.25;       ///< pick order: heights within this share of the
+                                         ///< template's smallest principal extent count as one
+                                         ///< layer, ordered by visibility
+  double voxel_factor = 0.5;             ///< scene voxel for everything after the plane, in feature
+                                         ///< voxels: thins 1 mm pixels where noise exceeds them
+  int spin_steps = 12;                   ///< spins about the long axis tried per object (30 deg
+                                         ///< apart: each refines within its basin)
+  double residual_inflation = 3.2;       ///< the spin cost's chi-square over this squared is the
+                                         ///< evidence (neighbouring voxels' residuals correlate);
+                                         ///< calibrated in docs/registration.md, "Spin"
+  double min_alternative_weight = 0.01;  ///< rival spins with at least this posterior weight
+                                         ///< are reported as alternatives
+  double support_factor = 0.5;           ///< a pose whose lowest point is within this many feature
+                                         ///< voxels of the table rests on it
+};
+
+/// A rival pose of a detected object the data cannot rule out.
+struct PoseAlternative {
+  Mat4 T_camera_model = Mat4::Identity();
+  double weight = 0.0;  ///< posterior weight among the object's spin family, in (0, 1)
 };
 
 /// One object found.
@@ -169,13 +196,16 @@ struct DetectedObject {
   double visible_fraction = 0.0;  ///< explained voxels over those the camera-facing side of
                                   ///< the posed template occupies, in [0, 1]
   double height_m = 0.0;          ///< centre above the table plane
-  double axis_sigma_deg = 0.0;    ///< ambiguity of the rotation about the long axis: its
-                                  ///< standard deviation rmse / sqrt(sum J_i^2) with J_i the
-                                  ///< point-to-plane residual's derivative in that angle
-  double axis_constraint = 0.0;   ///< sum J_i^2 about the long axis over the mean about the
-                                  ///< other two axes: ~1 well constrained, ~0 free spin
-  std::size_t cluster = 0;        ///< the cluster it was found in
-  int pick_order = 0;             ///< 1 = pick first
+  double axis_sigma_deg = 0.0;    ///< standard deviation of the spin about the long axis,
+                                  ///< from the spin cost's curvature (docs/registration.md)
+  double spin_weight = 1.0;       ///< the pose's posterior weight among its spin family
+  std::vector<PoseAlternative> alternatives;  ///< rival spins, heaviest first
+  double clearance_m = 0.0;                   ///< lowest posed surface point above the table plane
+  bool on_table = false;                      ///< the clearance is within the support distance
+  double axis_constraint = 0.0;  ///< sum J_i^2 about the long axis over the mean about the
+                                 ///< other two axes: ~1 well constrained, ~0 free spin
+  std::size_t cluster = 0;       ///< the cluster it was found in
+  int pick_order = 0;            ///< 1 = pick first
 };
 
 struct DetectResult {

@@ -153,6 +153,11 @@ struct IcpParams {
                                   ///< a few mm (SR300 at 0.6 m: 2.9 mm sigma) is kept
   double translation_tolerance_m = 1e-6;  ///< [m] converged when a step moves less than this
   double rotation_tolerance_rad = 1e-6;   ///< [rad] and turns less than this
+  /// Zero: free rigid motion. A unit vector u (target frame): planar motion only, turns about
+  /// u and shifts perpendicular to it, as an object resting on a table of normal u slides and
+  /// turns on it without tipping (point-to-plane only; the table normal mapped into the target
+  /// frame).
+  Vec3 planar_normal = Vec3::Zero();
 };
 
 struct IcpResult {
