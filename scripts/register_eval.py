@@ -209,6 +209,7 @@ def evaluate_view(root, view, truth, result, mesh_cache):
                 "alternatives": [[rotation_deg(a["T_camera_model"], T), a["score"]]
                                  for a in o.get("alternatives", [])],
                 "score": o.get("score"),
+                "support": o.get("support"),
                 "sigma_deg": o.get("axis_ambiguity", {}).get("sigma_deg"),
                 "dxyz_mm": [1e3 * abs(a - b) for a, b in zip(est_centre, centre)],
                 "deuler_deg": [abs(wrapped(a - b)) for a, b in zip(euler_deg(E), euler_deg(T))],

@@ -454,13 +454,11 @@ RenderedPile render_pile(int count) {
 
 // A pear bent sideways along its axis and flattened across it: no symmetry but a mirror plane,
 // so its spin about the long axis can be told from a view, if only just (as the YCB pear's
-// can: with the spin stage off, two of these six are spun 11-15 degrees with a 2 degree
-// sigma).
+// can: with the spin stage off, two of these six are spun 11 and 178 degrees with a 2 degree
+// sigma). The default 16,384 triangles, as the YCB scans have.
 Mesh bent_pear() {
   rig::SyntheticParams sp;
   sp.kind = rig::FruitKind::kPear;
-  sp.rings = 32;
-  sp.segments = 48;
   Mesh mesh = rig::make_synthetic_fruit(sp).model.mesh;
   double height = 0.0;
   for (const Vec3& v : mesh.vertices) height = std::max(height, v.z());

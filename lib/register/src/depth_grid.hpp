@@ -41,6 +41,21 @@ class DepthGrid {
     }
     nearest_ = std::move(wide);
   }
+  // Whether the point lies on the near side of a depth edge of the view: a neighbouring cell
+  // saw only depth more than `jump` beyond the point's (an unwidened grid). Depth cameras are
+  // least trustworthy there: stereo fattens the foreground across the edge, time of flight and
+  // structured light mix the two depths into flying pixels.
+  bool at_edge(const Vec3& p, double jump) const {
+    const std::int64_t k = key(p), u = k >> 32, v = k & 0xffffffff;
+    for (std::int64_t du = -1; du <= 1; ++du) {
+      for (std::int64_t dv = -1; dv <= 1; ++dv) {
+        if (du == 0 && dv == 0) continue;
+        const auto it = nearest_.find(((u + du) << 32) | (v + dv));
+        if (it != nearest_.end() && it->second > p.z() + jump) return true;
+      }
+    }
+    return false;
+  }
   // The smallest observed z in the point's cell, or 0 when the cell saw nothing.
   double observed_z(const Vec3& p) const {
     if (p.z() <= 0.0) return 0.0;

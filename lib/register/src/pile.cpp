@@ -695,8 +695,17 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   spin.polish_iterations = p.polish_iterations;
   spin.residual_inflation = p.residual_inflation;
   spin.min_weight = p.min_alternative_weight;
+  // The spin is judged on the points off the view's depth edges (a band about a pixel wide:
+  // cells of half a scene voxel), where every depth camera misplaces some; the silhouette
+  // itself speaks through the free space. An edge: the neighbouring cell saw only depth
+  // farther than twice the explain distance, beyond any step of the fruit's own surface.
+  const DepthGrid edge_grid(scene.points, 0.5 * voxel / std::max(median_z, voxel));
   for (Found& f : found) {
-    const detail::SpinResult r = detail::resolve_spin(f.object.T_camera_model, f.explained, spin);
+    std::vector<Vec3> inner;
+    for (const Vec3& q : f.explained) {
+      if (!edge_grid.at_edge(q, 2.0 * explain)) inner.push_back(q);
+    }
+    const detail::SpinResult r = detail::resolve_spin(f.object.T_camera_model, inner, spin);
     if (r.fit.iterations > 0) describe(f.object, r.fit, f.explained, model);
     f.object.axis_sigma_deg = r.sigma_deg;
     f.object.spin_weight = r.weight;
