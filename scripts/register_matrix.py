@@ -8,8 +8,10 @@ YCB_DIR holds the YCB fruit folders (016_pear/google_16k/textured.obj is the tem
 fruit). Every cell is a `fruitmesh scan` data set of pears on a table, made under DIR once and
 reused: rows touching (2 mm) or apart (10 mm) and dropped piles (two layers), camera heights
 0.4 to 0.9 m, camera tilt up to 30 deg, every noise model, and `--domain random`. The tune
-cells are the ones the registration's choices were made on; the held cells were made after
-and never looked at while choosing anything. Each cell is scored by scripts/register_eval.py
+cells are the ones the registration's choices were made on. The seen cells were a held set
+once: measured a single time, they showed the D435 failure that the depth-edge band then
+fixed, so they are no longer held. The held cells (other seeds, the same kinds) were made
+after the last choice and never looked at while choosing anything. Each cell is scored by scripts/register_eval.py
 (found: centre within 5 mm and long axis within 5 deg, over pears at least half visible; full
 rotation within 10 deg; pose off by more and not covered by an alternative or two sigmas).
 With --peer, bench/open3d_register.py runs Open3D's FPFH + RANSAC + ICP chain on the same
@@ -37,16 +39,26 @@ CELLS = [
     ("rows2-h0.9-s28", "tune", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 28"),
     ("pile4-random-s29", "tune", "--pile 4 --heights 0.6 --seed 29 --domain random"),
     ("rows2-tilt20-s30", "tune", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 30 --tilt 20"),
-    ("rows2-sr300-s31", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 31"),
-    ("rows10-d435-s32", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 32 --noise d435"),
-    ("rows2-tof-s33", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 33 --noise tof"),
-    ("rows2-gauss-s34", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 34 --noise gauss"),
-    ("pile5-sr300-s35", "held", "--pile 5 --heights 0.6 --seed 35"),
-    ("rows2-h0.4-s36", "held", "--pile 4 --row-gap-mm 2 --heights 0.4 --seed 36"),
-    ("rows2-h0.9-s37", "held", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 37"),
-    ("rows2-tilt30-s38", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 38 --tilt 30"),
-    ("pile4-random-s39", "held", "--pile 4 --heights 0.6 --seed 39 --domain random"),
-    ("rows10-random-s40", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 40 --domain random"),
+    ("rows2-sr300-s31", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 31"),
+    ("rows10-d435-s32", "seen", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 32 --noise d435"),
+    ("rows2-tof-s33", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 33 --noise tof"),
+    ("rows2-gauss-s34", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 34 --noise gauss"),
+    ("pile5-sr300-s35", "seen", "--pile 5 --heights 0.6 --seed 35"),
+    ("rows2-h0.4-s36", "seen", "--pile 4 --row-gap-mm 2 --heights 0.4 --seed 36"),
+    ("rows2-h0.9-s37", "seen", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 37"),
+    ("rows2-tilt30-s38", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 38 --tilt 30"),
+    ("pile4-random-s39", "seen", "--pile 4 --heights 0.6 --seed 39 --domain random"),
+    ("rows10-random-s40", "seen", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 40 --domain random"),
+    ("rows2-sr300-s51", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 51"),
+    ("rows10-d435-s52", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 52 --noise d435"),
+    ("rows2-tof-s53", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 53 --noise tof"),
+    ("rows2-gauss-s54", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 54 --noise gauss"),
+    ("pile5-sr300-s55", "held", "--pile 5 --heights 0.6 --seed 55"),
+    ("rows2-h0.4-s56", "held", "--pile 4 --row-gap-mm 2 --heights 0.4 --seed 56"),
+    ("rows2-h0.9-s57", "held", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 57"),
+    ("rows2-tilt30-s58", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 58 --tilt 30"),
+    ("pile4-random-s59", "held", "--pile 4 --heights 0.6 --seed 59 --domain random"),
+    ("rows10-random-s60", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 60 --domain random"),
 ]
 SCENES = 12
 
@@ -74,7 +86,7 @@ def main():
     ap.add_argument("--ycb", required=True, help="folder of the YCB fruit meshes")
     ap.add_argument("--work", required=True, help="folder for the cells' data sets")
     ap.add_argument("--fruitmesh", default="build/apps/fruitmesh/fruitmesh")
-    ap.add_argument("--only", choices=["tune", "held"])
+    ap.add_argument("--only", choices=["tune", "seen", "held"])
     ap.add_argument("--peer", action="store_true", help="run the tuned Open3D chain too")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--cells", help="comma list of cell names to run (default: all)")
@@ -98,7 +110,7 @@ def main():
         if not args.json:
             print_row(row)
     totals = {}
-    for split in ("tune", "held"):
+    for split in ("tune", "seen", "held"):
         rows = [r for r in results if r["split"] == split]
         if rows:
             totals[split] = pooled(rows, "fruitmesh")
