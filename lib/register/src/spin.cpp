@@ -155,10 +155,9 @@ double turn_deg(const Mat4& a, const Mat4& b) {
 }
 
 bool same_spin(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance) {
-  const Mat3 d = a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>();
   return (transform_point(a, model.centroid()) - transform_point(b, model.centroid())).norm() <
              distance &&
-         deg(Eigen::AngleAxisd(d).angle()) < kSamePoseDeg;
+         turn_deg(a, b) < kSamePoseDeg;
 }
 
 }  // namespace
@@ -233,7 +232,7 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
       }
     }
     std::vector<bool> tried(rests.size(), false);
-    for (Mat4 best = cheapest();;) {
+    for (Mat4 best = family.empty() ? T_camera_model : cheapest(); !family.empty();) {
       const Vec3 best_down = best.topLeftCorner<3, 3>().transpose() * -up;
       for (std::size_t i = 0; i < rests.size(); ++i) {
         if (!tried[i] && rests[i].dot(best_down) > std::cos(kFineRestRad)) {
@@ -252,6 +251,7 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
     }
   }
 
+  if (family.empty()) return out;
   std::sort(family.begin(), family.end(),
             [](const Spin& a, const Spin& b) { return a.cost < b.cost; });
   std::vector<Spin> distinct;
