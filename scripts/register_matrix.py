@@ -15,8 +15,8 @@ after the last choice and never looked at while choosing anything. Each cell is 
 (found: centre within 5 mm and long axis within 5 deg, over pears at least half visible; full
 rotation within 10 deg; pose off by more and not covered by an alternative or two sigmas).
 With --peer, bench/open3d_register.py runs Open3D's FPFH + RANSAC + ICP chain on the same
-views with the thresholds it chose by grid search on the tune cells (run with /usr/bin/python3,
-which has Open3D). Standard library only.
+views, told the pear count, with the thresholds it chose by grid search on tune cells
+(PEER_ARGS; run with /usr/bin/python3, which has Open3D). Standard library only.
 """
 
 import argparse
@@ -61,6 +61,10 @@ CELLS = [
     ("rows10-random-s60", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 60 --domain random"),
 ]
 SCENES = 12
+# The peer's thresholds, chosen by `bench/open3d_register.py --grid` on the first six views of
+# rows2-sr300-s21, pile5-sr300-s25 and rows10-d435-s26 (nine pairs tried): a voxel of 0.04 of
+# the template's diagonal, RANSAC and ICP distances of 1.0 voxel.
+PEER_ARGS = ["--voxel-factor", "0.04", "--distance-factor", "1.0"]
 
 
 def make_cell(fruitmesh, ycb, work, name, scan_args):
@@ -105,7 +109,7 @@ def main():
         if args.peer:
             row["open3d"] = run_json(["/usr/bin/python3",
                                       os.path.join(HERE, "..", "bench", "open3d_register.py"),
-                                      folder, "--fruitmesh", fruitmesh, "--json"])
+                                      folder, "--fruitmesh", fruitmesh, "--json"] + PEER_ARGS)
         results.append(row)
         if not args.json:
             print_row(row)
@@ -120,10 +124,12 @@ def main():
         print(json.dumps({"cells": results, "totals": totals}, indent=2))
         return
     for key, t in totals.items():
-        print("%-18s found %d/%d (%s%%), rotation within 10 deg %d/%d (%s%%), uncovered %d, "
-              "duplicates %d" % (key, t["found"], t["eligible"], pct(t["found_rate"]),
-                                 t["rotation_ok"], t["found"], pct(t["rotation_ok_rate"]),
-                                 t["uncovered"], t["duplicates"]))
+        text = "%-18s found %d/%d (%s%%), rotation within 10 deg %d/%d (%s%%)" % (
+            key, t["found"], t["eligible"], pct(t["found_rate"]), t["rotation_ok"], t["found"],
+            pct(t["rotation_ok_rate"]))
+        if not key.endswith("open3d"):  # the peer reports no alternatives nor sigma
+            text += ", uncovered %d, duplicates %d" % (t["uncovered"], t["duplicates"])
+        print(text)
 
 
 def print_row(row):
@@ -137,14 +143,14 @@ def print_row(row):
                 "/".join("%.2f" % v for v in f["mean_abs_euler_deg"]), f["mean_detect_ms"]))
     if "open3d" in row:
         o = row["open3d"]
-        text += "  | Open3D found %5s%%  rot<10 %5s%%" % (pct(o["found_rate"]),
-                                                        pct(o["rotation_ok_rate"]))
+        text += "  | Open3D found %5s%%  rot<10 %5s%%  %.0f ms a scene" % (
+            pct(o["found_rate"]), pct(o["rotation_ok_rate"]), o["ms_per_scene"] or 0)
     print(text, flush=True)
 
 
 def pooled(rows, key):
     """Counts summed over cells."""
-    t = {k: sum(r[key][k] for r in rows) for k in
+    t = {k: sum(r[key].get(k, 0) for r in rows) for k in
          ("eligible", "found", "rotation_ok", "uncovered", "duplicates")}
     t["found_rate"] = t["found"] / t["eligible"] if t["eligible"] else None
     t["rotation_ok_rate"] = t["rotation_ok"] / t["found"] if t["found"] else None
