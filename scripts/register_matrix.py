@@ -8,9 +8,10 @@ YCB_DIR holds the YCB fruit folders (016_pear/google_16k/textured.obj is the tem
 fruit). Every cell is a `fruitmesh scan` data set of pears on a table, made under DIR once and
 reused: rows touching (2 mm) or apart (10 mm) and dropped piles (two layers), camera heights
 0.4 to 0.9 m, camera tilt up to 30 deg, every noise model, and `--domain random`. The tune
-cells are the ones the registration's choices were made on. The seen cells were a held set
-once: measured a single time, they showed the D435 failure that the depth-edge band then
-fixed, so they are no longer held. The held cells (other seeds, the same kinds) were made
+cells are the ones the registration's choices were made on. The seen cells were held sets
+once: seeds 31-40, measured a single time, showed the D435 failure that the depth-edge band
+then fixed; seeds 51-60 were measured before the fine pass of the spin search was widened.
+Neither counts as held any more. The held cells (other seeds, the same kinds) were made
 after the last choice and never looked at while choosing anything. Each cell is scored by scripts/register_eval.py
 (found: centre within 5 mm and long axis within 5 deg, over pears at least half visible; full
 rotation within 10 deg; pose off by more and not covered by an alternative or two sigmas).
@@ -49,16 +50,26 @@ CELLS = [
     ("rows2-tilt30-s38", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 38 --tilt 30"),
     ("pile4-random-s39", "seen", "--pile 4 --heights 0.6 --seed 39 --domain random"),
     ("rows10-random-s40", "seen", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 40 --domain random"),
-    ("rows2-sr300-s51", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 51"),
-    ("rows10-d435-s52", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 52 --noise d435"),
-    ("rows2-tof-s53", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 53 --noise tof"),
-    ("rows2-gauss-s54", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 54 --noise gauss"),
-    ("pile5-sr300-s55", "held", "--pile 5 --heights 0.6 --seed 55"),
-    ("rows2-h0.4-s56", "held", "--pile 4 --row-gap-mm 2 --heights 0.4 --seed 56"),
-    ("rows2-h0.9-s57", "held", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 57"),
-    ("rows2-tilt30-s58", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 58 --tilt 30"),
-    ("pile4-random-s59", "held", "--pile 4 --heights 0.6 --seed 59 --domain random"),
-    ("rows10-random-s60", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 60 --domain random"),
+    ("rows2-sr300-s51", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 51"),
+    ("rows10-d435-s52", "seen", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 52 --noise d435"),
+    ("rows2-tof-s53", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 53 --noise tof"),
+    ("rows2-gauss-s54", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 54 --noise gauss"),
+    ("pile5-sr300-s55", "seen", "--pile 5 --heights 0.6 --seed 55"),
+    ("rows2-h0.4-s56", "seen", "--pile 4 --row-gap-mm 2 --heights 0.4 --seed 56"),
+    ("rows2-h0.9-s57", "seen", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 57"),
+    ("rows2-tilt30-s58", "seen", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 58 --tilt 30"),
+    ("pile4-random-s59", "seen", "--pile 4 --heights 0.6 --seed 59 --domain random"),
+    ("rows10-random-s60", "seen", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 60 --domain random"),
+    ("rows2-sr300-s61", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 61"),
+    ("rows10-d435-s62", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 62 --noise d435"),
+    ("rows2-tof-s63", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 63 --noise tof"),
+    ("rows2-gauss-s64", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 64 --noise gauss"),
+    ("pile5-sr300-s65", "held", "--pile 5 --heights 0.6 --seed 65"),
+    ("rows2-h0.4-s66", "held", "--pile 4 --row-gap-mm 2 --heights 0.4 --seed 66"),
+    ("rows2-h0.9-s67", "held", "--pile 4 --row-gap-mm 2 --heights 0.9 --seed 67"),
+    ("rows2-tilt30-s68", "held", "--pile 4 --row-gap-mm 2 --heights 0.6 --seed 68 --tilt 30"),
+    ("pile4-random-s69", "held", "--pile 4 --heights 0.6 --seed 69 --domain random"),
+    ("rows10-random-s70", "held", "--pile 4 --row-gap-mm 10 --heights 0.6 --seed 70 --domain random"),
 ]
 SCENES = 12
 # The peer's thresholds, chosen by `bench/open3d_register.py --grid` on the first six views of

@@ -19,9 +19,9 @@ constexpr int kCurvatureSteps = 2;
 /// Rests screened in the coarse pass are at least this far apart (about 6 degrees: the spacing
 /// of a lying pear's rests around its spin circle is 3 to 10).
 constexpr double kCoarseRestRad = 0.1;
-/// The fine pass refines every rest this close to the best coarse one: one and a half coarse
-/// spacings, so the best coarse rest's neighbours on both sides are tried.
-constexpr double kFineRestRad = 0.15;
+/// The fine pass refines every rest this close to the best so far: three coarse spacings, so
+/// rests a few coarse steps away on both sides are tried and can be reported as rivals.
+constexpr double kFineRestRad = 0.3;
 /// Screened poses refined: the best four at least kScreenApartDeg apart, so rivals a quarter
 /// or half a turn away are refined too and can win or be reported.
 constexpr std::size_t kRefined = 4;
