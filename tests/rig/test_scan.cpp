@@ -245,6 +245,8 @@ TEST(ScanCli, BadInputExitsTwoAndWritesNothing) {
            "scan --synthetic strawberry --out " + quoted(out),
            "scan --synthetic apple --count 2 --out " + quoted(out),
            "scan " + quoted(dir / "ball.ply") + " --scenes 3 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --row-gap-mm 2 --out " + quoted(out),
+           "scan " + quoted(dir / "ball.ply") + " --pile 3 --row-gap-mm -1 --out " + quoted(out),
            "scan " + quoted(dir / "ball.ply") + " --frames -1 --out " + quoted(out),
            "scan " + quoted(dir / "ball.ply") + " --frames 2 --fruits-per-frame 5:3 --out " +
                quoted(out),
