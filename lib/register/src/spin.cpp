@@ -13,11 +13,11 @@ namespace {
 constexpr double kTruncationSigmas = 3.0;
 /// The curvature of the cost in the spin is fitted to spins of -2, -1, 0, 1 and 2 steps of
 /// 3 degrees: inside the cost's basin (the search's spin step is 30 degrees), wide against
-/// the dense samples' 1.4 mm spacing at the fruit's radius.
+/// the dense samples' spacing (1% of the template's size) at the fruit's radius.
 constexpr double kCurvatureStepDeg = 3.0;
 constexpr int kCurvatureSteps = 2;
-/// Rests screened in the coarse pass are at least this far apart (about 6 degrees: the spacing
-/// of a lying pear's rests around its spin circle is 3 to 10).
+/// Rests screened in the coarse pass are at least this far apart (about 6 degrees), about the
+/// spacing of a lying fruit's rests around its spin circle (docs/registration.md, step 10).
 constexpr double kCoarseRestRad = 0.1;
 /// The fine pass refines every rest this close to the best so far: three coarse spacings, so
 /// rests a few coarse steps away on both sides are tried and can be reported as rivals.
