@@ -166,7 +166,7 @@ def found(rows):
     """(eligible, found) rows: at least MIN_VISIBLE visible; of those, within both bounds."""
     eligible = [r for r in rows if r["visible"] >= MIN_VISIBLE]
     ok = [r for r in eligible if r["t_mm"] is not None and r["t_mm"] < TRANSLATION_OK_MM
-          and r["axis_deg"] < AXIS_OK_DEG]
+          and r["axis_deg"] < AXIS_OK_DEG and r.get("label_ok") is not False]
     return eligible, ok
 
 
@@ -174,12 +174,19 @@ def evaluate_view(root, view, truth, result, mesh_cache):
     stem = os.path.splitext(os.path.basename(view))[0]
     model = result["template_model"]
     c, axis = model["centroid_m"], model["long_axis"]
+    # Mixed piles: each object's own template, keyed by the file it was given as.
+    models = {t["file"]: t for t in result.get("templates", [])}
+
+    def template_of(obj_or_mesh):
+        t = models.get(obj_or_mesh)
+        return (t["centroid_m"], t["long_axis"]) if t else (c, axis)
     K = json.load(open(os.path.join(root, "depth", stem + ".json")))
     width, height, labels = read_png8(os.path.join(root, "labels", stem + ".png"), 1)
     counts = {}
     for v in labels:
         counts[v] = counts.get(v, 0) + 1
-    estimates = [(apply(o["T_camera_model"], c), o) for o in result["objects"]]
+    estimates = [(apply(o["T_camera_model"], template_of(o.get("template"))[0]), o)
+                 for o in result["objects"]]
     rows, claimed = [], {}
     for k, obj in enumerate(truth["objects"]):
         mesh = os.path.join(root, obj["mesh"])
@@ -188,8 +195,9 @@ def evaluate_view(root, view, truth, result, mesh_cache):
         T = obj["T_camera_model"]
         full = silhouette_pixels(mesh_cache[mesh], T, K)
         visible = min(1.0, counts.get(2 + k, 0) / full) if full else 0.0
-        centre = apply(T, c)
-        true_axis = rotate(T, axis)
+        c_true, axis_true = template_of(mesh) if models else (c, axis)
+        centre = apply(T, c_true)
+        true_axis = rotate(T, axis_true)
         row = {"object": k, "visible": visible, "t_mm": None, "axis_deg": None}
         best = None
         for j, (est_centre, o) in enumerate(estimates):
@@ -203,7 +211,8 @@ def evaluate_view(root, view, truth, result, mesh_cache):
             rot = rotation_deg(E, T)
             row.update({
                 "t_mm": d,
-                "axis_deg": angle_deg(true_axis, rotate(E, axis)),
+                "axis_deg": angle_deg(true_axis, rotate(E, axis_true)),
+                "label_ok": o.get("template", mesh) == mesh if models else None,
                 "rot_deg": rot,
                 "rot_alt_deg": min([rot] + [rotation_deg(A, T) for A in alternatives]),
                 "alternatives": [[rotation_deg(a["T_camera_model"], T), a["score"]]
@@ -224,8 +233,9 @@ def evaluate_view(root, view, truth, result, mesh_cache):
     if rows:
         near = [0] * len(estimates)
         for j, (est_centre, _) in enumerate(estimates):
-            d_min, k_min = min((math.dist(apply(o["T_camera_model"], c), est_centre) * 1e3, k)
-                               for k, o in enumerate(truth["objects"]))
+            d_min, k_min = min((math.dist(apply(o["T_camera_model"], template_of(
+                os.path.join(root, o["mesh"]))[0] if models else c), est_centre) * 1e3, k)
+                for k, o in enumerate(truth["objects"]))
             if d_min < TRANSLATION_OK_MM:
                 near[j] = k_min + 1
         taken = {}
@@ -241,6 +251,9 @@ def main():
     ap.add_argument("dataset", help="folder written by fruitmesh scan --pile")
     ap.add_argument("--fruitmesh", default="build/apps/fruitmesh/fruitmesh")
     ap.add_argument("--template", help="template mesh (default: the dataset's first mesh)")
+    ap.add_argument("--all-templates", action="store_true",
+                    help="give every mesh of the dataset as a template (mixed piles); found then "
+                         "also needs the right template label")
     ap.add_argument("--count", type=int, help="pass --count N to fruitmesh register")
     ap.add_argument("--extra", default="", help="more arguments for fruitmesh register")
     ap.add_argument("--json", action="store_true", help="print one JSON summary")
@@ -251,9 +264,15 @@ def main():
     all_rows, times, detect_ms = [], [], []
     for view in sorted(poses):
         truth = poses[view]
-        template = args.template or os.path.join(args.dataset, truth["objects"][0]["mesh"])
-        cmd = [args.fruitmesh, "register", "--template", template, "--scene",
-               os.path.join(args.dataset, view), "--json"] + args.extra.split()
+        if args.all_templates:
+            meshes = sorted({os.path.join(args.dataset, o["mesh"]) for t in poses.values()
+                             for o in t["objects"]})
+        else:
+            meshes = [args.template or os.path.join(args.dataset, truth["objects"][0]["mesh"])]
+        cmd = [args.fruitmesh, "register", "--scene", os.path.join(args.dataset, view), "--json"]
+        for m in meshes:
+            cmd += ["--template", m]
+        cmd += args.extra.split()
         if args.count:
             cmd += ["--count", str(args.count)]
         start = time.perf_counter()
@@ -312,6 +331,8 @@ def main():
         "mean_abs_euler_deg": [mean_of("deuler_deg", i) for i in range(3)],
         "mean_rotation_deg": sum(r["rot_deg"] for r in ok) / len(ok) if ok else None,
         "duplicates": sum(r["duplicates"] for r in all_rows),
+        "wrong_labels": sum(1 for r in eligible if r.get("label_ok") is False
+                            and r["t_mm"] < TRANSLATION_OK_MM),
         "mean_detect_ms": sum(detect_ms) / len(detect_ms) if detect_ms else None,
         "mean_wall_ms": sum(times) / len(times) if times else None,
     }
@@ -326,12 +347,12 @@ def main():
                   summary["mean_wall_ms"] or math.nan))
         print("full rotation within %.0f deg: %d of %d found (%.1f%%); off and not covered by an "
               "alternative or %.0f sigma: %d; rotation error within 1 / 2 sigma: %s / %s; "
-              "duplicates: %d" % (
+              "duplicates: %d; wrong template labels: %d" % (
                   ROTATION_OK_DEG, summary["rotation_ok"], summary["found"],
                   100 * (summary["rotation_ok_rate"] or 0), COVER_SIGMAS, summary["uncovered"],
                   "-" if summary["within_1_sigma"] is None else "%.0f%%" % (100 * summary["within_1_sigma"]),
                   "-" if summary["within_2_sigma"] is None else "%.0f%%" % (100 * summary["within_2_sigma"]),
-                  summary["duplicates"]))
+                  summary["duplicates"], summary["wrong_labels"]))
         if ok:
             print("mean absolute errors over the found: x %.2f y %.2f z %.2f mm; beta %.2f psi %.2f "
                   "omega %.2f deg; full rotation %.2f deg" % (

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -26,7 +27,7 @@ constexpr double kMm = 1e3;
 constexpr double kRigidTolerance = 1e-5;
 
 struct RegisterOptions {
-  std::string template_mesh;
+  std::vector<std::string> templates;
   std::string scene;
   std::size_t count = 0;
   std::string base_camera;
@@ -80,17 +81,22 @@ void run_register(const RegisterOptions& o) {
       o.base_camera.empty() ? std::nullopt : std::optional<Mat4>(read_transform(o.base_camera));
   Stopwatch total;
   Stopwatch load_clock;
-  const Mesh mesh = read_mesh(o.template_mesh).mesh;
+  std::vector<Mesh> meshes;
+  for (const std::string& file : o.templates) meshes.push_back(read_mesh(file).mesh);
   const PointCloud scene = read_cloud(o.scene).cloud;
   const double load_ms = load_clock.elapsed_ms();
   Stopwatch template_clock;
-  std::optional<PoseTemplate> model;
-  try {
-    TemplateParams template_params;
-    template_params.fpfh = o.method != "ppf";
-    model.emplace(mesh, template_params);
-  } catch (const Error& e) {
-    throw Error(o.template_mesh + ": " + e.what());
+  std::vector<std::unique_ptr<PoseTemplate>> models;
+  std::vector<const PoseTemplate*> model_list;
+  for (std::size_t k = 0; k < meshes.size(); ++k) {
+    try {
+      TemplateParams template_params;
+      template_params.fpfh = o.method != "ppf";
+      models.push_back(std::make_unique<PoseTemplate>(meshes[k], template_params));
+      model_list.push_back(models.back().get());
+    } catch (const Error& e) {
+      throw Error(o.templates[k] + ": " + e.what());
+    }
   }
   const double template_ms = template_clock.elapsed_ms();
   DetectParams params;
@@ -101,7 +107,8 @@ void run_register(const RegisterOptions& o) {
   DetectResult result;
   Stopwatch detect_clock;
   try {
-    result = detect_objects(*model, scene, params);
+    result = model_list.size() == 1 ? detect_objects(*model_list.front(), scene, params)
+                                    : detect_mixed(model_list, scene, params);
   } catch (const Error& e) {
     throw Error(o.scene + ": " + e.what());
   }
@@ -119,15 +126,16 @@ void run_register(const RegisterOptions& o) {
       std::printf(
           "  #%d at (%.1f, %.1f, %.1f) mm, angles (%.1f, %.1f, %.1f) deg, fitness %.2f, rmse "
           "%.2f mm, visible %.0f%%, long-axis spin sigma %.1f deg, %zu alternative spins, on "
-          "%s\n",
+          "%s%s%s\n",
           d.pick_order, c.x(), c.y(), c.z(), e.x(), e.y(), e.z(), d.fitness, d.rmse_m * kMm,
           100.0 * d.visible_fraction, d.axis_sigma_deg, d.alternatives.size(),
-          d.on_table ? "the table" : "another object");
+          d.on_table ? "the table" : "another object", o.templates.size() > 1 ? ", " : "",
+          o.templates.size() > 1 ? o.templates[d.template_index].c_str() : "");
     }
     return;
   }
   Json j;
-  j["template"] = o.template_mesh;
+  j["template"] = o.templates.front();
   j["scene"] = o.scene;
   j["frame"] = T_base_camera ? "base" : "camera";
   j["method"] = o.method;
@@ -162,13 +170,21 @@ void run_register(const RegisterOptions& o) {
     object["clearance_mm"] = d.clearance_m * kMm;
     object["icp"] = {{"iterations", d.icp_iterations}, {"converged", d.converged}};
     object["cluster"] = d.cluster;
+    object["template"] = o.templates[d.template_index];
     objects.push_back(object);
   }
   j["objects"] = objects;
-  j["template_model"] = {{"centroid_m", vec_json(model->centroid())},
-                         {"long_axis", vec_json(model->long_axis())},
-                         {"diameter_m", model->diameter_m()},
-                         {"feature_spacing_m", model->feature_spacing_m()}};
+  Json templates = Json::array();
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    templates.push_back({{"file", o.templates[k]},
+                         {"centroid_m", vec_json(models[k]->centroid())},
+                         {"long_axis", vec_json(models[k]->long_axis())},
+                         {"diameter_m", models[k]->diameter_m()},
+                         {"feature_spacing_m", models[k]->feature_spacing_m()}});
+  }
+  j["template_model"] = templates.front();
+  j["template_model"].erase("file");
+  j["templates"] = templates;
   j["points"] = {{"input", result.input_points},
                  {"above_plane", result.above_plane},
                  {"unexplained", result.unexplained}};
@@ -192,7 +208,9 @@ void register_register(CLI::App& root) {
   auto o = std::make_shared<RegisterOptions>();
   CLI::App* cmd = root.add_subcommand(
       "register", "Poses of every instance of a template mesh in a pile, and the pick order");
-  cmd->add_option("--template", o->template_mesh, "Template mesh (.ply .obj .off .stl), metres")
+  cmd->add_option("--template", o->templates,
+                  "Template mesh (.ply .obj .off .stl), metres; give it several times for a pile "
+                  "of mixed fruit (each object labelled with its template)")
       ->required();
   cmd->add_option("--scene", o->scene, "Scene cloud (.ply .pcd .xyz), camera frame, metres")
       ->required();

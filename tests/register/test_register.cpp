@@ -413,21 +413,23 @@ struct RenderedPile {
   PointCloud cloud;
 };
 
-// `fruit` posed by each T_world_model, seen from `height_m` straight above `target`, as the
+// fruits[k] posed by T_world_model[k], seen from `height_m` straight above `target`, as the
 // cloud of the depth (with `noise`'s model applied when it is given).
-RenderedPile render_top_down(const Mesh& fruit, const std::vector<Mat4>& T_world_model,
-                             const Vec3& target, double height_m,
-                             const rig::NoiseParams* noise = nullptr) {
-  auto model = std::make_shared<rig::FruitModel>();
-  model->mesh = fruit;
+RenderedPile render_top_down(const std::vector<const Mesh*>& fruits,
+                             const std::vector<Mat4>& T_world_model, const Vec3& target,
+                             double height_m, const rig::NoiseParams* noise = nullptr) {
   rig::Scene scene;
-  for (const Mat4& T : T_world_model) scene.objects.push_back({model, T});
+  for (std::size_t k = 0; k < fruits.size(); ++k) {
+    auto model = std::make_shared<rig::FruitModel>();
+    model->mesh = *fruits[k];
+    scene.objects.push_back({model, T_world_model[k]});
+  }
   rig::Camera camera;
   camera.T_world_camera = rig::top_down_camera_pose(target, height_m, 0.0);
   const rig::RenderedView view = rig::render_view(scene, camera);
   const std::vector<double> depth = noise ? rig::apply_noise(view, *noise).depth_m : view.depth_m;
   RenderedPile out;
-  out.pear = fruit;
+  out.pear = *fruits.front();
   for (int v = 0; v < view.height(); ++v) {
     for (int u = 0; u < view.width(); ++u) {
       const double z = depth[static_cast<std::size_t>(v * view.width() + u)];
@@ -447,9 +449,9 @@ RenderedPile render_pile(int count) {
   const Mesh pear = rig::make_synthetic_fruit(sp).model.mesh;
   rig::PileParams pile_params;
   pile_params.seed = 4;
-  const rig::PileResult pile = rig::build_pile(
-      std::vector<const Mesh*>(static_cast<std::size_t>(count), &pear), pile_params);
-  return render_top_down(pear, pile.T_world_model, Vec3::Zero(), 0.45);
+  const std::vector<const Mesh*> drop(static_cast<std::size_t>(count), &pear);
+  const rig::PileResult pile = rig::build_pile(drop, pile_params);
+  return render_top_down(drop, pile.T_world_model, Vec3::Zero(), 0.45);
 }
 
 // A pear bent sideways along its axis and flattened across it: no symmetry but a mirror plane,
@@ -470,18 +472,19 @@ Mesh bent_pear() {
   return mesh;
 }
 
-// A row of `count` copies on the table, 3 mm apart, seen from 0.6 m by the SR300 model (about
+// The fruits in a row on the table, 3 mm apart, seen from 0.6 m by the SR300 model (about
 // 3 mm axial sigma there).
-RenderedPile render_row(const Mesh& fruit, int count) {
+RenderedPile render_row(const std::vector<const Mesh*>& fruits) {
   rig::PileParams params;
   params.seed = 5;
   params.row_gap_m = 0.003;
-  const rig::PileResult row =
-      rig::build_pile(std::vector<const Mesh*>(static_cast<std::size_t>(count), &fruit), params);
+  const rig::PileResult row = rig::build_pile(fruits, params);
   Vec3 centre = Vec3::Zero();
-  for (const Mat4& T : row.T_world_model) centre += T.topRightCorner<3, 1>() / count;
+  for (const Mat4& T : row.T_world_model) {
+    centre += T.topRightCorner<3, 1>() / static_cast<double>(fruits.size());
+  }
   const rig::NoiseParams sr300 = rig::noise_preset(rig::NoiseModel::kSr300);
-  return render_top_down(fruit, row.T_world_model, Vec3(centre.x(), centre.y(), 0.0), 0.6, &sr300);
+  return render_top_down(fruits, row.T_world_model, Vec3(centre.x(), centre.y(), 0.0), 0.6, &sr300);
 }
 
 double rotation_deg(const Mat4& a, const Mat4& b) {
@@ -490,7 +493,8 @@ double rotation_deg(const Mat4& a, const Mat4& b) {
 }
 
 TEST(Pile, SpinOfRowFruitIsRightOrAdmitted) {
-  const RenderedPile row = render_row(bent_pear(), 6);
+  const Mesh pear = bent_pear();
+  const RenderedPile row = render_row(std::vector<const Mesh*>(6, &pear));
   const PoseTemplate model(row.pear);
   const DetectResult result = detect_objects(model, row.cloud);
   ASSERT_EQ(result.objects.size(), 6U);
@@ -524,6 +528,36 @@ TEST(Pile, SpinOfRowFruitIsRightOrAdmitted) {
     EXPECT_TRUE(found->on_table);
     EXPECT_LT(std::abs(found->clearance_m), kClearanceM);
   }
+}
+
+TEST(Pile, MixedRowIsLabelledWithEachFruitsTemplate) {
+  // A bent pear and a synthetic strawberry scaled to a comparable size (as the YCB fruit of a
+  // mixed pile are: a template half a neighbour's size fits its parts, docs/registration.md),
+  // alternating in a row: each fruit must come back once, at its place, with its template.
+  const Mesh pear = bent_pear();
+  rig::SyntheticParams sp;
+  sp.kind = rig::FruitKind::kStrawberry;
+  Mesh strawberry = rig::make_synthetic_fruit(sp).model.mesh;
+  for (Vec3& v : strawberry.vertices) v *= 1.6;
+  const std::vector<const Mesh*> fruits{&pear, &strawberry, &pear, &strawberry};
+  const RenderedPile row = render_row(fruits);
+  const PoseTemplate pear_model(pear), strawberry_model(strawberry);
+  const std::vector<const PoseTemplate*> models{&pear_model, &strawberry_model};
+  const DetectResult result = detect_mixed(models, row.cloud);
+  ASSERT_EQ(result.objects.size(), fruits.size());
+  constexpr double kFoundMm = 5.0;  // the bound on the centre
+  for (std::size_t k = 0; k < fruits.size(); ++k) {
+    const std::size_t label = fruits[k] == &pear ? 0 : 1;
+    const Vec3 centre = apply(row.T_camera_model[k], models[label]->centroid());
+    const DetectedObject* found = &result.objects.front();
+    for (const DetectedObject& o : result.objects) {
+      if ((o.centre_camera - centre).norm() < (found->centre_camera - centre).norm()) found = &o;
+    }
+    EXPECT_LT((found->centre_camera - centre).norm() * 1e3, kFoundMm) << k;
+    EXPECT_EQ(found->template_index, label) << k;
+  }
+  EXPECT_THROW(detect_mixed({}, row.cloud), Error);
+  EXPECT_THROW(detect_mixed({&pear_model, nullptr}, row.cloud), Error);
 }
 
 TEST(Pile, FindsEveryPearOfARenderedPileAndOrdersThemByHeight) {
@@ -603,6 +637,9 @@ TEST(RegisterCommand, JsonContractBaseFrameAndBadInput) {
     }
   }
   EXPECT_GT(on_table, 0);  // the pile's lowest pear lies on the table
+  EXPECT_EQ(j["objects"][0]["template"], (dir / "pear.ply").string());
+  ASSERT_EQ(j["templates"].size(), 1U);
+  EXPECT_EQ(j["templates"][0]["file"], (dir / "pear.ply").string());
   EXPECT_TRUE(j.contains("timings_ms"));
   const test::CommandResult base =
       test::run_command(args + " --T-base-camera '" + (dir / "T.json").string() + "'");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -477,6 +478,16 @@ void joint_refinement(std::vector<Found>& objects, const std::vector<Vec3>& abov
   }
 }
 
+// The median camera depth of the points (0 for none): the scale of angular grid cells.
+double median_depth(const std::vector<Vec3>& points) {
+  if (points.empty()) return 0.0;
+  std::vector<double> z;
+  z.reserve(points.size());
+  for (const Vec3& q : points) z.push_back(q.z());
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
 void assign_pick_order(std::vector<DetectedObject>& objects, double tie_m) {
   std::stable_sort(objects.begin(), objects.end(),
                    [](const auto& a, const auto& b) { return a.height_m > b.height_m; });
@@ -624,15 +635,7 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   const auto min_points = static_cast<std::size_t>(floor_fraction * full_voxels);
 
   Clock match_clock;
-  double median_z = 0.0;
-  {
-    std::vector<double> z;
-    for (const Vec3& q : above.points) z.push_back(q.z());
-    if (!z.empty()) {
-      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
-      median_z = z[z.size() / 2];
-    }
-  }
+  const double median_z = median_depth(above.points);
   const DepthGrid grid(scene.points, voxel / std::max(median_z, voxel));
   MatchTimes times;
   const SearchContext context{model,
@@ -719,6 +722,126 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   }
   out.timings_ms.emplace_back("spin", spin_clock.ms());
   assign_pick_order(out.objects, p.height_tie_factor * model.extents_m()[2]);
+  return out;
+}
+
+DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const PointCloud& scene,
+                          const DetectParams& params) {
+  if (models.empty()) throw Error("no template to detect");
+  if (std::find(models.begin(), models.end(), nullptr) != models.end()) {
+    throw Error("a null template");
+  }
+  DetectResult out;
+  std::vector<DetectedObject> claims;
+  double tie_m = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    DetectResult run = detect_objects(*models[k], scene, params);
+    for (DetectedObject& o : run.objects) {
+      o.template_index = k;
+      claims.push_back(o);
+    }
+    if (k == 0) {
+      out.plane = run.plane;
+      out.input_points = run.input_points;
+      out.above_plane = run.above_plane;
+      out.clusters = run.clusters;
+      out.unexplained = run.unexplained;
+      out.timings_ms = run.timings_ms;
+    } else {
+      out.unexplained = std::min(out.unexplained, run.unexplained);
+      for (std::size_t t = 0; t < out.timings_ms.size() && t < run.timings_ms.size(); ++t) {
+        out.timings_ms[t].second += run.timings_ms[t].second;
+      }
+    }
+    tie_m = std::min(tie_m, params.height_tie_factor * models[k]->extents_m()[2]);
+  }
+  // Two claims on one fruit are compared on the same footing: scene points above the table
+  // within a common distance (the smaller template's explain distance) of each posed surface,
+  // less the camera-facing template samples the camera saw through (the widened depth grid),
+  // each standing for the points its area holds. The template's own counts would not do: its
+  // explain distance grows with its size.
+  const double margin = std::max(params.margin_sigma * out.plane.sigma_m, params.margin_floor_m);
+  std::vector<Vec3> above;
+  for (const Vec3& q : scene.points) {
+    if (out.plane.plane.signed_distance_m(q) > margin) above.push_back(q);
+  }
+  const KdTree above_tree(above);
+  const double median_z = median_depth(above);
+  std::vector<DepthGrid> grids;  // per template: cells of half its scene voxel, widened
+  for (const PoseTemplate* m : models) {
+    const double cell = m->feature_spacing_m();
+    grids.emplace_back(scene.points, 0.5 * cell / std::max(median_z, cell), true);
+  }
+  const auto support = [&](const DetectedObject& o, double distance) {
+    const PoseTemplate& m = *models[o.template_index];
+    const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
+    std::size_t explained = 0;
+    Neighbor nearest;
+    for (std::size_t i : near_indices(above_tree, o.centre_camera, m.radius_m() + distance)) {
+      if (m.dense().nearest_within(transform_point(T_model_camera, above[i]), distance, nearest)) {
+        ++explained;
+      }
+    }
+    const DepthGrid& grid = grids[o.template_index];
+    const Mat3 R = o.T_camera_model.topLeftCorner<3, 3>();
+    std::size_t facing = 0, seen_through = 0;
+    for (std::size_t i = 0; i < m.feature_points().size(); ++i) {
+      const Vec3 q = transform_point(o.T_camera_model, m.feature_points()[i]);
+      if ((R * m.feature_normals()[i]).dot(-q) <= 0.0) continue;
+      ++facing;
+      const double z = grid.observed_z(q);
+      if (z > 0.0 && z > q.z() + distance) ++seen_through;
+    }
+    // A seen-through sample stands for as many points as each of the others gathered.
+    const double per_sample =
+        static_cast<double>(explained) / std::max(1.0, static_cast<double>(facing - seen_through));
+    return static_cast<double>(explained) - per_sample * static_cast<double>(seen_through);
+  };
+  const auto explain_of = [&](const DetectedObject& o) {
+    return params.explain_factor * models[o.template_index]->feature_spacing_m();
+  };
+  // The above-table points a claim explains within `distance`, sorted.
+  const auto explained_by = [&](const DetectedObject& o, double distance) {
+    const PoseTemplate& m = *models[o.template_index];
+    const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
+    std::vector<std::size_t> out_indices;
+    Neighbor nearest;
+    for (std::size_t i : near_indices(above_tree, o.centre_camera, m.radius_m() + distance)) {
+      if (m.dense().nearest_within(transform_point(T_model_camera, above[i]), distance, nearest)) {
+        out_indices.push_back(i);
+      }
+    }
+    return out_indices;
+  };
+  // Two claims are on one fruit when, at the smaller explain distance of the two, more than
+  // half the points of the one explaining fewer are also the other's.
+  for (const DetectedObject& c : claims) {
+    std::size_t rival = out.objects.size(), most = 0;
+    for (std::size_t k = 0; k < out.objects.size(); ++k) {
+      const double common = std::min(explain_of(c), explain_of(out.objects[k]));
+      const std::vector<std::size_t> mine = explained_by(c, common);
+      const std::vector<std::size_t> theirs = explained_by(out.objects[k], common);
+      std::vector<std::size_t> both;
+      std::set_intersection(mine.begin(), mine.end(), theirs.begin(), theirs.end(),
+                            std::back_inserter(both));
+      if (2 * both.size() > std::min(mine.size(), theirs.size()) && both.size() > most) {
+        rival = k;
+        most = both.size();
+      }
+    }
+    if (rival == out.objects.size()) {
+      out.objects.push_back(c);
+      continue;
+    }
+    const double common = std::min(explain_of(c), explain_of(out.objects[rival]));
+    if (support(c, common) > support(out.objects[rival], common)) out.objects[rival] = c;
+  }
+  if (params.count > 0 && out.objects.size() > params.count) {
+    std::stable_sort(out.objects.begin(), out.objects.end(),
+                     [](const auto& a, const auto& b) { return a.points > b.points; });
+    out.objects.resize(params.count);
+  }
+  assign_pick_order(out.objects, tie_m);
   return out;
 }
 

@@ -202,10 +202,11 @@ struct DetectedObject {
   std::vector<PoseAlternative> alternatives;  ///< rival spins, heaviest first
   double clearance_m = 0.0;                   ///< lowest posed surface point above the table plane
   bool on_table = false;                      ///< the clearance is within the support distance
-  double axis_constraint = 0.0;  ///< sum J_i^2 about the long axis over the mean about the
-                                 ///< other two axes: ~1 well constrained, ~0 free spin
-  std::size_t cluster = 0;       ///< the cluster it was found in
-  int pick_order = 0;            ///< 1 = pick first
+  double axis_constraint = 0.0;    ///< sum J_i^2 about the long axis over the mean about the
+                                   ///< other two axes: ~1 well constrained, ~0 free spin
+  std::size_t cluster = 0;         ///< the cluster it was found in
+  std::size_t template_index = 0;  ///< detect_mixed: the template it is an instance of
+  int pick_order = 0;              ///< 1 = pick first
 };
 
 struct DetectResult {
@@ -224,6 +225,19 @@ struct DetectResult {
 /// comes first. Throws Error for an empty scene or when no table plane is found.
 DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
                             const DetectParams& params = {});
+
+/// Several templates at once (a mixed pile): every template's instances are sought in the whole
+/// scene, and of two found objects whose centres lie closer than the smaller template's radius
+/// (one fruit claimed twice) the one with the larger points x visible_fraction is kept: the
+/// share of the fruit's points a pose explains times the share of its own camera-facing
+/// surface the camera saw, so a template too small (explaining part of the fruit) and one too
+/// large (showing surface where nothing was seen) both lose to the right one. Objects carry
+/// template_index and are put in pick order together; with a count, the count best by that
+/// product are kept. plane, above_plane and clusters are the first template's run's,
+/// unexplained the fewest any run left, timings summed. Error for no template (or a null one)
+/// and as detect_objects.
+DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const PointCloud& scene,
+                          const DetectParams& params = {});
 
 /// Rotation angles (beta, psi, omega) in degrees about x, y, z (paper 001's v, u, q) with
 /// R = Rz(omega) Ry(psi) Rx(beta): fixed-axis x, then y, then z (roll-pitch-yaw). beta and
