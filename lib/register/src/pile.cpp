@@ -757,9 +757,8 @@ DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const 
   }
   // Two claims on one fruit are compared on the same footing: scene points above the table
   // within a common distance (the smaller template's explain distance) of each posed surface,
-  // less the camera-facing template samples the camera saw through (the widened depth grid),
-  // each standing for the points its area holds. The template's own counts would not do: its
-  // explain distance grows with its size.
+  // less the camera-facing template samples the camera saw through (the widened depth grid).
+  // The template's own counts would not do: its explain distance grows with its size.
   const double margin = std::max(params.margin_sigma * out.plane.sigma_m, params.margin_floor_m);
   std::vector<Vec3> above;
   for (const Vec3& q : scene.points) {

@@ -227,13 +227,15 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
                             const DetectParams& params = {});
 
 /// Several templates at once (a mixed pile): every template's instances are sought in the whole
-/// scene, and of two found objects whose centres lie closer than the smaller template's radius
-/// (one fruit claimed twice) the one with the larger points x visible_fraction is kept: the
-/// share of the fruit's points a pose explains times the share of its own camera-facing
-/// surface the camera saw, so a template too small (explaining part of the fruit) and one too
-/// large (showing surface where nothing was seen) both lose to the right one. Objects carry
-/// template_index and are put in pick order together; with a count, the count best by that
-/// product are kept. plane, above_plane and clusters are the first template's run's,
+/// scene, and the claims, in the order of the templates, are kept unless one kept already holds
+/// the same fruit: more than half the points of the one explaining fewer are also the other's,
+/// both counted within the smaller of their two explain distances. Then the two are scored on
+/// that common ground (the above-table points within it of each posed surface, less the
+/// camera-facing samples the camera saw through, each worth as many points as each of the
+/// others gathered) and the higher stays: a template too small explains fewer of the fruit's
+/// points, one too large shows surface where the camera saw the table. Objects carry
+/// template_index and are put in pick order together; with a count, the count explaining most
+/// points are kept. plane, above_plane and clusters are the first template's run's,
 /// unexplained the fewest any run left, timings summed. Error for no template (or a null one)
 /// and as detect_objects.
 DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const PointCloud& scene,
