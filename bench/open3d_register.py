@@ -82,7 +82,7 @@ def run(dataset, fruitmesh, limit, voxel_factor, distance_factor, with_fruitmesh
     poses = json.load(open(os.path.join(dataset, "poses.json")))
     views = sorted(poses)[:limit or None]
     cache = {}
-    model = None
+    model = template_model = None
     totals = {"o3d": [0, [], []], "fm": [0, [], []]}
     if verbose:
         print("%-32s %18s %18s" % ("view", "Open3D found / ms", "fruitmesh found / ms"))
@@ -90,12 +90,16 @@ def run(dataset, fruitmesh, limit, voxel_factor, distance_factor, with_fruitmesh
         truth = poses[view]
         mesh_path = os.path.join(dataset, truth["objects"][0]["mesh"])
         scene_path = os.path.join(dataset, view)
-        start = time.perf_counter()
-        out = subprocess.run([fruitmesh, "register", "--template", mesh_path, "--scene",
-                              scene_path, "--json"], capture_output=True, text=True, check=True)
-        fm_ms = (time.perf_counter() - start) * 1e3
-        fm = json.loads(out.stdout)
-        template_model = fm["template_model"]
+        # fruitmesh runs on every view it is compared on; alone, Open3D needs only the template's
+        # figures (centroid, long axis, size) for the scoring, from the first view's run.
+        if with_fruitmesh or template_model is None:
+            start = time.perf_counter()
+            out = subprocess.run([fruitmesh, "register", "--template", mesh_path, "--scene",
+                                  scene_path, "--json"], capture_output=True, text=True,
+                                 check=True)
+            fm_ms = (time.perf_counter() - start) * 1e3
+            fm = json.loads(out.stdout)
+            template_model = fm["template_model"]
         if model is None:
             voxel = voxel_factor * template_model["diameter_m"]
             mesh = o3d.io.read_triangle_mesh(mesh_path)

@@ -14,32 +14,32 @@ namespace fruitmesh::detail {
 // The nearest observed depth along each viewing direction: a grid over (x / z, y / z) holding
 // the smallest camera z of the scene points in each cell. A posed template whose camera-facing
 // surface lies clearly in front of what the camera saw through that cell cannot be there.
-// Widened, each cell holds the smallest z of its 3 x 3 neighbourhood instead: a surface point
-// within a cell of the observed silhouette (the pixels' own discretisation, a sample's spacing)
-// is then never judged seen through.
 class DepthGrid {
  public:
-  DepthGrid(const std::vector<Vec3>& points, double cell_rad, bool widened = false)
-      : cell_(cell_rad) {
+  DepthGrid(const std::vector<Vec3>& points, double cell_rad) : cell_(cell_rad) {
     nearest_.reserve(points.size());
     for (const Vec3& p : points) {
       if (p.z() <= 0.0) continue;
       const auto [it, fresh] = nearest_.try_emplace(key(p), p.z());
       if (!fresh) it->second = std::min(it->second, p.z());
     }
-    if (!widened) return;
-    std::unordered_map<std::int64_t, double> wide;
-    wide.reserve(9 * nearest_.size());
+  }
+  // The same grid widened: each cell holds the smallest z of its 3 x 3 neighbourhood, so a
+  // surface point within a cell of the observed silhouette (the pixels' own discretisation, a
+  // sample's spacing) is never judged seen through.
+  DepthGrid widened() const {
+    DepthGrid wide(cell_);
+    wide.nearest_.reserve(9 * nearest_.size());
     for (const auto& [k, z] : nearest_) {
       const std::int64_t u = k >> 32, v = k & 0xffffffff;
       for (std::int64_t du = -1; du <= 1; ++du) {
         for (std::int64_t dv = -1; dv <= 1; ++dv) {
-          const auto [it, fresh] = wide.try_emplace(((u + du) << 32) | (v + dv), z);
+          const auto [it, fresh] = wide.nearest_.try_emplace(((u + du) << 32) | (v + dv), z);
           if (!fresh) it->second = std::min(it->second, z);
         }
       }
     }
-    nearest_ = std::move(wide);
+    return wide;
   }
   // Whether the point lies on the near side of a depth edge of the view: a neighbouring cell
   // saw only depth more than `jump` beyond the point's (an unwidened grid). Depth cameras are
@@ -64,6 +64,7 @@ class DepthGrid {
   }
 
  private:
+  explicit DepthGrid(double cell_rad) : cell_(cell_rad) {}
   std::int64_t key(const Vec3& p) const {
     constexpr std::int64_t kOffset = 1 << 30;
     const auto cell = [&](double t) {

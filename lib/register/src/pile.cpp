@@ -301,22 +301,13 @@ std::vector<Vec3> gather(const std::vector<Vec3>& points, const std::vector<std:
   return out;
 }
 
-// The best pose of one template instance among `points` (camera frame), or score 0.
-// Two poses (T_model_camera) put the template's centre within `distance` and turn it by less
-// than 10 degrees relative to each other: one hypothesis, refined once.
-bool same_pose(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance) {
-  const Mat4 ai = rigid_inverse(a), bi = rigid_inverse(b);
-  const Mat3 d = ai.topLeftCorner<3, 3>().transpose() * bi.topLeftCorner<3, 3>();
-  return (transform_point(ai, model.centroid()) - transform_point(bi, model.centroid())).norm() <
-             distance &&
-         Eigen::AngleAxisd(d).angle() < 10.0 * std::numbers::pi / 180.0;
-}
-
 // Milliseconds spent in each part of find_one, summed over calls.
 struct MatchTimes {
   double features = 0, hypotheses = 0, verify = 0, refine = 0;
 };
 
+// The best pose of one template instance among `points` (camera frame), or score 0. Poses the
+// same to detail::same_pose are one hypothesis, refined once.
 Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
                    const SearchContext& ctx, MatchTimes& times) {
   const PoseTemplate& model = ctx.model;
@@ -376,7 +367,8 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   for (const auto& [coarse_score, T] : verified) {
     if (refined == p.refine_candidates) break;
     if (std::any_of(tried.begin(), tried.end(), [&](const Mat4& other) {
-          return same_pose(model, T, other, ctx.explain_distance);
+          return detail::same_pose(model, rigid_inverse(T), rigid_inverse(other),
+                                   ctx.explain_distance);
         })) {
       continue;
     }
@@ -688,7 +680,7 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   joint_refinement(found, above.points, model, context);
   out.timings_ms.emplace_back("joint", joint_clock.ms());
   Clock spin_clock;
-  const DepthGrid wide_grid(scene.points, voxel / std::max(median_z, voxel), true);
+  const DepthGrid wide_grid = grid.widened();
   detail::SpinContext spin{model, wide_grid, out.plane.plane, icp_fine};
   spin.support_distance = p.support_factor * fv;
   spin.points_per_sample = (fv / voxel) * (fv / voxel);  // a feature sample covers fv^2
@@ -769,18 +761,24 @@ DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const 
   std::vector<DepthGrid> grids;  // per template: cells of half its scene voxel, widened
   for (const PoseTemplate* m : models) {
     const double cell = m->feature_spacing_m();
-    grids.emplace_back(scene.points, 0.5 * cell / std::max(median_z, cell), true);
+    grids.push_back(DepthGrid(scene.points, 0.5 * cell / std::max(median_z, cell)).widened());
   }
-  const auto support = [&](const DetectedObject& o, double distance) {
+  // The above-table points a claim explains within `distance`, sorted.
+  const auto explained_by = [&](const DetectedObject& o, double distance) {
     const PoseTemplate& m = *models[o.template_index];
     const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
-    std::size_t explained = 0;
+    std::vector<std::size_t> out_indices;
     Neighbor nearest;
     for (std::size_t i : near_indices(above_tree, o.centre_camera, m.radius_m() + distance)) {
       if (m.dense().nearest_within(transform_point(T_model_camera, above[i]), distance, nearest)) {
-        ++explained;
+        out_indices.push_back(i);
       }
     }
+    return out_indices;
+  };
+  const auto support = [&](const DetectedObject& o, double distance) {
+    const PoseTemplate& m = *models[o.template_index];
+    const std::size_t explained = explained_by(o, distance).size();
     const DepthGrid& grid = grids[o.template_index];
     const Mat3 R = o.T_camera_model.topLeftCorner<3, 3>();
     std::size_t facing = 0, seen_through = 0;
@@ -798,19 +796,6 @@ DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const 
   };
   const auto explain_of = [&](const DetectedObject& o) {
     return params.explain_factor * models[o.template_index]->feature_spacing_m();
-  };
-  // The above-table points a claim explains within `distance`, sorted.
-  const auto explained_by = [&](const DetectedObject& o, double distance) {
-    const PoseTemplate& m = *models[o.template_index];
-    const Mat4 T_model_camera = rigid_inverse(o.T_camera_model);
-    std::vector<std::size_t> out_indices;
-    Neighbor nearest;
-    for (std::size_t i : near_indices(above_tree, o.centre_camera, m.radius_m() + distance)) {
-      if (m.dense().nearest_within(transform_point(T_model_camera, above[i]), distance, nearest)) {
-        out_indices.push_back(i);
-      }
-    }
-    return out_indices;
   };
   // Two claims are on one fruit when, at the smaller explain distance of the two, more than
   // half the points of the one explaining fewer are also the other's.

@@ -120,6 +120,11 @@ double residual_sigma(const Mat4& T_camera_model, const std::vector<Vec3>& point
   return std::max(1.4826 * r[r.size() / 2], floor);
 }
 
+double turn_deg(const Mat4& a, const Mat4& b) {
+  return deg(Eigen::AngleAxisd(Mat3(a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>()))
+                 .angle());
+}
+
 /// The found pose turned by the least rotation that puts the template's rest `k` down, then
 /// about the table normal so its long axis lies along the found pose's (or the reverse, when
 /// `reverse`), its centroid kept over the same spot of the table at the rest's height.
@@ -149,18 +154,13 @@ struct Spin {
   double cost = 0.0;
 };
 
-double turn_deg(const Mat4& a, const Mat4& b) {
-  return deg(Eigen::AngleAxisd(Mat3(a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>()))
-                 .angle());
-}
+}  // namespace
 
-bool same_spin(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance) {
+bool same_pose(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance) {
   return (transform_point(a, model.centroid()) - transform_point(b, model.centroid())).norm() <
              distance &&
          turn_deg(a, b) < kSamePoseDeg;
 }
-
-}  // namespace
 
 SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& points,
                         const SpinContext& ctx) {
@@ -257,7 +257,7 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
   std::vector<Spin> distinct;
   for (const Spin& s : family) {
     if (std::none_of(distinct.begin(), distinct.end(), [&](const Spin& d) {
-          return same_spin(model, d.T_camera_model, s.T_camera_model, ctx.icp.min_distance_m);
+          return same_pose(model, d.T_camera_model, s.T_camera_model, ctx.icp.min_distance_m);
         })) {
       distinct.push_back(s);
     }

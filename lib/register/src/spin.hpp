@@ -45,6 +45,10 @@ struct SpinResult {
   bool on_table = false;                      ///< clearance within the support distance
 };
 
+/// Two poses (T_camera_model) put the template's centroid within `distance` of each other and
+/// turn it by less than 10 degrees relative to each other: one pose.
+bool same_pose(const PoseTemplate& model, const Mat4& a, const Mat4& b, double distance);
+
 /// The best spin of the object posed by T_camera_model whose scene points (camera frame) are
 /// `points`, its rivals and its spin uncertainty.
 SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& points,
