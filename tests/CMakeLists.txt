@@ -36,6 +36,9 @@ fruitmesh_add_test(test_cli
   SOURCES cli/test_cli.cpp cli/test_grade_cli.cpp cli/test_scale_cli.cpp cli/test_report_cli.cpp
   LIBS fruitmesh::core)
 add_dependencies(test_cli fruitmesh)
+fruitmesh_add_test(test_report
+  SOURCES report/test_render.cpp
+  LIBS fruitmesh::report)
 fruitmesh_add_test(test_reconstruct
   SOURCES reconstruct/test_convex_hull.cpp reconstruct/test_surface.cpp
   LIBS fruitmesh::reconstruct fruitmesh::volume)

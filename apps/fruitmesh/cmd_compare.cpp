@@ -1,5 +1,5 @@
-// fruitmesh compare INPUT|MANIFEST.csv [--methods a,b,...] [--truth-mesh MESH]: the volume
-// strategies side by side on one view, or their bias and spread over a dataset.
+// fruitmesh compare INPUT|MANIFEST.csv [--methods a,b,...] [--truth-mesh MESH] [--meshes DIR]:
+// the volume strategies side by side on one view, or their bias and spread over a dataset.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -18,6 +18,7 @@
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/statistics.hpp"
 #include "fruitmesh/pipeline/batch.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
 
@@ -29,6 +30,7 @@ struct CompareOptions {
   std::string input;
   std::vector<std::string> methods;
   std::string truth_mesh;
+  std::string meshes;  // --meshes DIR: each strategy's mesh written there
   int jobs = 1;
   bool json = false;
 };
@@ -52,17 +54,31 @@ double truth_mesh_volume_cm3(const std::string& path) {
   return std::abs(signed_volume_m3(mesh)) * 1e6;
 }
 
-double median(std::vector<double> values) {
-  if (values.empty()) return NAN;
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
+Json number_or_null(std::optional<double> value) { return value ? Json(*value) : Json(nullptr); }
+
+/// The directory --meshes names, made when missing; Error when it is something else.
+std::filesystem::path meshes_directory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) {
+    throw Error("--meshes " + dir + ": not a directory" + (ec ? " (" + ec.message() + ")" : ""));
+  }
+  return dir;
 }
 
-Json number_or_null(std::optional<double> value) { return value ? Json(*value) : Json(nullptr); }
+/// Writes a strategy's closed mesh as <method>.ply in `dir` and returns that file name, which
+/// the JSON's `mesh` holds (relative to its `meshes_dir`).
+std::string write_strategy_mesh(const std::filesystem::path& dir, VolumeMethod method,
+                                const Mesh& mesh) {
+  const std::string file = std::string(volume_method_name(method)) + ".ply";
+  write_mesh(dir / file, mesh);
+  return file;
+}
 
 void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3) {
   const PointCloud cloud = load_view(o.input);
+  const std::optional<std::filesystem::path> meshes =
+      o.meshes.empty() ? std::nullopt : std::optional(meshes_directory(o.meshes));
   Json rows = Json::array();
   if (!o.json) {
     std::printf("%s: truth %s\n", o.input.c_str(),
@@ -89,6 +105,7 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
       row["watertight"] = result.watertight;
       row["vertices"] = result.mesh_camera.num_vertices();
       row["ms"] = ms;
+      if (meshes) row["mesh"] = write_strategy_mesh(*meshes, method, result.mesh_camera);
       if (!o.json) {
         // Rounded to two decimals, as the manifest table's bias is.
         char rel_text[32] = "-";
@@ -106,10 +123,12 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
     }
     rows.push_back(row);
   }
+  if (meshes && !o.json) std::printf("meshes -> %s\n", o.meshes.c_str());
   if (o.json) {
     Json j;
     j["input"] = o.input;
     j["truth_volume_cm3"] = number_or_null(truth_cm3);
+    if (meshes) j["meshes_dir"] = o.meshes;
     j["strategies"] = rows;
     print_json(j);
   }
@@ -139,6 +158,9 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
   const Manifest manifest = read_manifest(o.input);
   std::vector<std::filesystem::path> files;
   for (const ManifestRow& row : manifest.rows) files.push_back(row.file);
+  // The meshes drawn are the first sample's, one view seen by every strategy.
+  const std::optional<std::filesystem::path> meshes =
+      o.meshes.empty() || files.empty() ? std::nullopt : std::optional(meshes_directory(o.meshes));
   Json rows = Json::array();
   if (!o.json) {
     std::printf("%s: %zu samples\n", o.input.c_str(), files.size());
@@ -192,6 +214,11 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
     row["median_ms"] = median(ms);
     row["mean_vertices"] = ok > 0 ? as_double(vertices) / as_double(ok) : NAN;
     row["failures"] = failure_list;
+    if (meshes) {
+      row["mesh"] = outcomes[0].ok
+                        ? Json(write_strategy_mesh(*meshes, method, outcomes[0].result.mesh_camera))
+                        : Json(nullptr);
+    }
     rows.push_back(row);
     if (!o.json) {
       std::printf(
@@ -203,11 +230,18 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
       }
     }
   }
+  if (meshes && !o.json) {
+    std::printf("meshes of %s -> %s\n", files[0].string().c_str(), o.meshes.c_str());
+  }
   if (o.json) {
     Json j;
     j["manifest"] = o.input;
     j["samples"] = files.size();
     j["truth"] = truth_mesh_cm3 ? "truth-mesh" : "manifest volume_cm3";
+    if (meshes) {
+      j["meshes_dir"] = o.meshes;
+      j["mesh_sample"] = files[0].string();
+    }
     j["strategies"] = rows;
     print_json(j);
   }
@@ -237,6 +271,10 @@ void register_compare(CLI::App& root) {
   cmd->add_option("--methods", o->methods, "Comma-separated methods (default: all)")
       ->delimiter(',');
   cmd->add_option("--truth-mesh", o->truth_mesh, "Closed mesh whose volume is the truth");
+  cmd->add_option("--meshes", o->meshes,
+                  "Write each strategy's closed mesh (camera frame, metres) as DIR/<method>.ply; "
+                  "on a manifest, the first sample's. `report` draws them")
+      ->type_name("DIR");
   cmd->add_option("--jobs", o->jobs, "Worker threads on a manifest (default 1)")
       ->check(CLI::Range(1, 256));
   cmd->add_option(

@@ -34,7 +34,7 @@ void run_report(const ReportOptions& o) {
       if (j.is_object() && j.contains("objects")) {
         html = report::register_page(j, name);
       } else if (j.is_object() && j.contains("strategies")) {
-        html = report::compare_page(j, name);
+        html = report::compare_page(j, name, std::filesystem::path(o.input).parent_path());
       } else {
         throw_file_error(o.input, "neither register's JSON (objects) nor compare's (strategies)");
       }

@@ -4,4 +4,5 @@ fruitmesh_add_module(report
   SOURCES
     src/svg.cpp
     src/report.cpp
+    src/render.cpp
   PUBLIC fruitmesh::weight nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
@@ -56,10 +57,11 @@ Rendered render(const std::filesystem::path& html, const test::TempDir& dir) {
   return out;
 }
 
-/// Nothing fetched from anywhere: no src or href attribute, no URL but the SVG namespace.
+/// Nothing fetched from anywhere: no src attribute, no href but to a picture held inline, no
+/// URL but the SVG namespace.
 void expect_self_contained(const std::string& html) {
   EXPECT_EQ(count(html, " src="), 0u);
-  EXPECT_EQ(count(html, " href="), 0u);
+  EXPECT_EQ(count(html, " href="), count(html, " href=\"data:image/png;base64,"));
   EXPECT_EQ(count(html, "://"), count(html, "http://www.w3.org/2000/svg"));
 }
 
@@ -136,18 +138,42 @@ TEST(CliReport, CompareAndRegisterPagesAndBadInput) {
   EXPECT_EQ(count(reg_page, "class=\"segment\""), 4u);  // each pose's long axis
   EXPECT_GT(render(dir / "reg.html", dir).colours, 20u);
 
+  // compare --meshes writes each strategy's mesh; the report draws each in its row, the meshes
+  // found beside the JSON when the page is made from another directory.
   const auto cmp = run_command(
       "compare " + (test::source_dir() / "tests/data/scans/strawberry_0.35m.ply").string() +
-      " --methods mirror-hull,hull --json");
+      " --methods mirror-hull,hull --meshes " + (dir / "meshes").string() + " --json");
   ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "meshes" / "mirror-hull.ply"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "meshes" / "hull.ply"));
   std::ofstream(dir / "compare.json") << cmp.out;
   ASSERT_EQ(run_command("report " + (dir / "compare.json").string() + " --out " +
                         (dir / "cmp.html").string())
                 .exit_code,
             0);
   const std::string cmp_page = test::read_text(dir / "cmp.html");
+  expect_self_contained(cmp_page);
   EXPECT_EQ(count(cmp_page, "<tr data-fields="), 2u);
   EXPECT_EQ(count(cmp_page, "class=\"bar\""), 2u);
+  EXPECT_EQ(count(cmp_page, "<svg class=\"render\""), 2u);
+  const Rendered cmp_shown = render(dir / "cmp.html", dir);
+  EXPECT_EQ(count(cmp_shown.dom, "<image "), 2u);
+  EXPECT_GT(cmp_shown.colours, 20u);
+  // A mesh gone since: its row says so, and the page is still made.
+  std::filesystem::remove(dir / "meshes" / "hull.ply");
+  ASSERT_EQ(run_command("report " + (dir / "compare.json").string() + " --out " +
+                        (dir / "cmp2.html").string())
+                .exit_code,
+            0);
+  const std::string cmp2 = test::read_text(dir / "cmp2.html");
+  EXPECT_EQ(count(cmp2, "<svg class=\"render\""), 1u);
+  EXPECT_NE(cmp2.find("hull.ply"), std::string::npos);
+  // --meshes on a file is refused before any work.
+  const auto on_file = run_command(
+      "compare " + (test::source_dir() / "tests/data/scans/strawberry_0.35m.ply").string() +
+      " --methods hull --meshes " + (dir / "compare.json").string());
+  EXPECT_EQ(on_file.exit_code, 2) << on_file.err;
+  EXPECT_NE(on_file.err.find("not a directory"), std::string::npos) << on_file.err;
 
   for (const std::string& bad : {(dir / "manifest.csv").string(), (dir / "poses.json").string()}) {
     const auto r = run_command("report " + bad + " --out " + (dir / "bad.html").string());

@@ -5,12 +5,15 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <numeric>
 #include <optional>
 #include <sstream>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/report/render.hpp"
 #include "fruitmesh/report/svg.hpp"
 #include "fruitmesh/weight/calibration.hpp"
 #include "fruitmesh/weight/evaluation.hpp"
@@ -80,10 +83,13 @@ std::optional<double> finite_number(const std::string& s) {
 }
 
 /// A sortable table whose rows carry every field (`fields`, name -> text) for the drill-down.
+/// `html_cells`, when given, holds one more cell per row, already HTML (a picture), under the
+/// last name of `header`.
 std::string table_html(const std::string& id, const std::string& title,
                        const std::vector<std::string>& header,
                        const std::vector<std::vector<std::string>>& rows,
-                       const std::vector<nlohmann::ordered_json>& fields) {
+                       const std::vector<nlohmann::ordered_json>& fields,
+                       const std::vector<std::string>& html_cells = {}) {
   std::ostringstream s;
   s << "<table class=\"sortable\" id=\"" << id << "\" data-title=\"" << escape(title)
     << "\"><thead><tr>";
@@ -98,6 +104,7 @@ std::string table_html(const std::string& id, const std::string& title,
       s << "<td" << (finite_number(cell) ? "" : " class=\"text\"") << ">" << escape(cell)
         << "</td>";
     }
+    if (!html_cells.empty()) s << "<td class=\"text\">" << html_cells[r] << "</td>";
     s << "</tr>";
   }
   s << "</tbody></table>";
@@ -279,10 +286,31 @@ std::string results_page(const CsvTable& t, const std::string& name) {
   return page("fruitmesh report: " + name, b.str());
 }
 
-std::string compare_page(const nlohmann::json& j, const std::string& name) {
+/// The picture of a strategy's mesh `file` in compare's `meshes_dir`, found as written (from
+/// the working directory) or else beside the JSON; a note in its place when it cannot be read.
+std::string mesh_render_cell(const std::string& meshes_dir, const std::string& file,
+                             const std::filesystem::path& json_dir, const std::string& method) {
+  std::filesystem::path path = std::filesystem::path(meshes_dir) / file;
+  if (path.is_relative() && !std::filesystem::exists(path) && !json_dir.empty()) {
+    path = json_dir / path;
+  }
+  try {
+    const RenderParams params;
+    return png_svg(render_mesh_png(read_mesh(path).mesh, params), params.size_px, method);
+  } catch (const Error& e) {
+    return "<span class=\"note\">" + escape(e.what()) + "</span>";
+  }
+}
+
+std::string compare_page(const nlohmann::json& j, const std::string& name,
+                         const std::filesystem::path& json_dir) {
   if (!j.is_object() || !j.contains("strategies") || !j["strategies"].is_array()) {
     throw Error(name + ": not compare's JSON (no 'strategies')");
   }
+  const std::string meshes_dir = j.contains("meshes_dir") && j["meshes_dir"].is_string()
+                                     ? j["meshes_dir"].get<std::string>()
+                                     : std::string();
+  std::vector<std::string> renders;
   const bool manifest = j.contains("manifest");
   std::ostringstream b;
   const std::vector<std::string> colours = palette(8);
@@ -298,6 +326,12 @@ std::string compare_page(const nlohmann::json& j, const std::string& name) {
     if (!s.is_object() || !s.contains("method"))
       throw Error(name + ": a strategy without a method");
     fields.push_back(s);
+    if (!meshes_dir.empty()) {
+      const nlohmann::json& mesh = s.value("mesh", nlohmann::json());
+      renders.push_back(mesh.is_string() ? mesh_render_cell(meshes_dir, mesh.get<std::string>(),
+                                                            json_dir, text(s["method"], 0))
+                                         : std::string("<span class=\"note\">no mesh</span>"));
+    }
     if (manifest) {
       rows.push_back({text(s["method"], 0), text(s.value("ok", nlohmann::json()), 0),
                       text(s.value("watertight_rate", nlohmann::json()), 3),
@@ -339,7 +373,17 @@ std::string compare_page(const nlohmann::json& j, const std::string& name) {
                   {colours[0]}, groups)
       << "</div>";
   }
-  b << "<h2>Strategies</h2>" << table_html("strategies", "Strategy", header, rows, fields);
+  b << "<h2>Strategies</h2>";
+  if (!meshes_dir.empty()) {
+    header.push_back("mesh");
+    b << "<p class=\"note\">Each mesh in the camera frame turned " << RenderParams().tilt_deg
+      << " degrees about its x axis, shaded by how its faces meet the eye (dark: the inside of "
+         "an open mesh)"
+      << (manifest ? std::string("; the meshes of sample ") + escape(j.value("mesh_sample", ""))
+                   : std::string())
+      << ".</p>";
+  }
+  b << table_html("strategies", "Strategy", header, rows, fields, renders);
   return page("fruitmesh report: " + name, b.str());
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 namespace fruitmesh::report {
@@ -12,6 +13,10 @@ namespace {
 // Plot geometry, in SVG user units (pixels at 100%).
 constexpr double kWidth = 520, kHeight = 360;
 constexpr double kLeft = 64, kRight = 16, kTop = 50, kBottom = 52;
+// A character's width at font size 11 (an estimate: SVG cannot measure text before drawing),
+// and the slant of bar labels too wide for their slot.
+constexpr double kCharWidth = 6.2;
+constexpr double kSlant = std::numbers::pi / 3;
 
 std::string number(double v) {
   char text[32];
@@ -74,14 +79,16 @@ struct Frame {
   }
 };
 
-void open_svg(std::ostringstream& s, const char* kind, const Axes& axes) {
+/// The picture opens; `height` is kHeight, or more below the axis for long slanted labels.
+void open_svg(std::ostringstream& s, const char* kind, const Axes& axes, double height = kHeight) {
   s << "<svg class=\"plot " << kind << "\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 "
-    << kWidth << " " << kHeight << "\" width=\"" << kWidth << "\" height=\"" << kHeight << "\">"
+    << kWidth << " " << height << "\" width=\"" << kWidth << "\" height=\"" << height << "\">"
     << "<text class=\"plot-title\" x=\"" << kWidth / 2 << "\" y=\"20\" text-anchor=\"middle\">"
     << escape(axes.title) << "</text>";
 }
 
-void draw_axes(std::ostringstream& s, const Frame& f, const Axes& axes, bool x_ticks) {
+void draw_axes(std::ostringstream& s, const Frame& f, const Axes& axes, bool x_ticks,
+               double height = kHeight) {
   const double x0 = kLeft, x1 = kWidth - kRight, y0 = kHeight - kBottom, y1 = kTop;
   s << "<g class=\"axes\" stroke=\"#444\" fill=\"none\"><line x1=\"" << x0 << "\" y1=\"" << y0
     << "\" x2=\"" << x1 << "\" y2=\"" << y0 << "\"/><line x1=\"" << x0 << "\" y1=\"" << y0
@@ -98,7 +105,7 @@ void draw_axes(std::ostringstream& s, const Frame& f, const Axes& axes, bool x_t
       << "\" stroke=\"#e4e4e4\"/><text x=\"" << x0 - 6 << "\" y=\"" << f.py(t) + 4
       << "\" text-anchor=\"end\">" << number(t) << "</text>";
   }
-  s << "</g><text x=\"" << (x0 + x1) / 2 << "\" y=\"" << kHeight - 12
+  s << "</g><text x=\"" << (x0 + x1) / 2 << "\" y=\"" << height - 12
     << "\" text-anchor=\"middle\" font-size=\"12\">" << escape(axes.x_label)
     << "</text><text x=\"14\" y=\"" << (y0 + y1) / 2
     << "\" text-anchor=\"middle\" font-size=\"12\" transform=\"rotate(-90 14 " << (y0 + y1) / 2
@@ -112,7 +119,7 @@ void legend(std::ostringstream& s, const std::vector<std::pair<std::string, std:
     s << "<g class=\"legend\"><rect x=\"" << x << "\" y=\"30\" width=\"10\" height=\"10\" fill=\""
       << colour << "\"/><text x=\"" << x + 14 << "\" y=\"39\" font-size=\"11\">" << escape(name)
       << "</text></g>";
-    x += 24 + 6.2 * static_cast<double>(name.size());
+    x += 24 + kCharWidth * static_cast<double>(name.size());
   }
 }
 
@@ -226,10 +233,16 @@ std::string bars_svg(const Axes& axes, const std::vector<std::string>& series,
   f.y.pad();
   f.x.lo = 0;
   f.x.hi = static_cast<double>(std::max<std::size_t>(1, groups.size()));
-  std::ostringstream s;
-  open_svg(s, "bars", axes);
-  draw_axes(s, f, axes, false);
   const double slot = (kWidth - kLeft - kRight) / f.x.hi;
+  // Labels wider than their slot are slanted, and the picture grows below the axis to hold them.
+  double widest = 0;
+  for (const BarGroup& g : groups) widest = std::max(widest, kCharWidth * double(g.label.size()));
+  const bool slanted = widest > 0.95 * slot;
+  const double height =
+      slanted ? kHeight + std::max(0.0, widest * std::sin(kSlant) + 14 - (kBottom - 24)) : kHeight;
+  std::ostringstream s;
+  open_svg(s, "bars", axes, height);
+  draw_axes(s, f, axes, false, height);
   const double bar = 0.8 * slot / static_cast<double>(std::max<std::size_t>(1, series.size()));
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const BarGroup& g = groups[gi];
@@ -250,8 +263,14 @@ std::string bars_svg(const Axes& axes, const std::vector<std::string>& series,
           << "\" stroke=\"#222\"/>";
       }
     }
-    s << "<text x=\"" << left + 0.4 * slot << "\" y=\"" << kHeight - kBottom + 15
-      << "\" text-anchor=\"middle\" font-size=\"11\">" << escape(g.label) << "</text>";
+    const double cx = left + 0.4 * slot, cy = kHeight - kBottom + 15;
+    s << "<text x=\"" << cx << "\" y=\"" << cy << "\" font-size=\"11\" text-anchor=\""
+      << (slanted ? "end" : "middle") << "\"";
+    if (slanted) {
+      s << " transform=\"rotate(" << -kSlant * 180 / std::numbers::pi << " " << cx << " " << cy
+        << ")\"";
+    }
+    s << ">" << escape(g.label) << "</text>";
   }
   std::vector<std::pair<std::string, std::string>> items;
   for (std::size_t k = 0; k < series.size(); ++k)

@@ -7,6 +7,7 @@
 /// `register --json` (the poses seen from the camera and their table). Tables sort by a click
 /// on a column; a click on a row shows the row whole.
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -16,8 +17,11 @@ namespace fruitmesh::report {
 
 /// The page of a batch results table. Error naming `name` when it lacks the batch columns.
 std::string results_page(const CsvTable& results, const std::string& name);
-/// The page of compare's JSON (one view or a manifest). Error when it is not compare's.
-std::string compare_page(const nlohmann::json& compare, const std::string& name);
+/// The page of compare's JSON (one view or a manifest). Error when it is not compare's. When the
+/// JSON names a `meshes_dir` (compare --meshes), each strategy's mesh is drawn in its row; a
+/// relative directory is looked for from the working directory, then in `json_dir`.
+std::string compare_page(const nlohmann::json& compare, const std::string& name,
+                         const std::filesystem::path& json_dir = {});
 /// The page of register's JSON. Error when it is not register's.
 std::string register_page(const nlohmann::json& registration, const std::string& name);
 
