@@ -43,6 +43,7 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc ml)  # ml: rf weights, maturity; imgproc: grade
 find_package(PNG REQUIRED)   # PNG::PNG, for core's depth and colour images
+find_package(ZLIB REQUIRED)  # ZLIB::ZLIB, for core's PNG chunk CRCs
 find_package(JPEG REQUIRED)  # JPEG::JPEG, for rig's JPEG textures
 
 add_subdirectory(lib)

@@ -24,7 +24,7 @@ fruitmesh_add_test(test_volume
   LIBS fruitmesh::volume)
 fruitmesh_add_test(test_segment
   SOURCES segment/test_plane.cpp segment/test_outliers.cpp segment/test_clusters.cpp
-          segment/test_segment.cpp segment/test_veil.cpp
+          segment/test_segment.cpp segment/test_veil.cpp segment/test_frame_segment.cpp
   LIBS fruitmesh::segment)
 fruitmesh_add_test(test_frame
   SOURCES frame/test_fruit_frame.cpp

@@ -67,6 +67,10 @@ struct LoadedInput {
   std::vector<std::uint32_t> pixels;  ///< per point, v * width + u (depth images only)
   int width = 0;                      ///< image width (depth images only)
   ObjectChoice choice;
+  /// With --all on a depth image, the frame itself, not yet a cloud: estimate_frame_objects
+  /// back-projects only what is not table (then `cloud` and `pixels` stay empty).
+  std::optional<DepthImage> frame;
+  std::optional<ColorImage> frame_color;
 };
 
 LoadedInput load_input(const EstimateOptions& o) {
@@ -81,8 +85,14 @@ LoadedInput load_input(const EstimateOptions& o) {
     in.cloud = read_cloud(o.input).cloud;
   } else {
     if (o.intrinsics.empty()) throw Error(o.input + ": a depth PNG needs --intrinsics FILE");
-    const DepthImage depth = read_depth_image(o.input, o.intrinsics);
+    DepthImage depth = read_depth_image(o.input, o.intrinsics);
     const int width = depth.intrinsics.width, height = depth.intrinsics.height;
+    if (o.all && o.units == "m") {
+      in.width = width;
+      if (!o.rgb.empty()) in.frame_color = read_color_image(o.rgb);
+      in.frame = std::move(depth);
+      return in;
+    }
     DepthCloud depth_cloud = depth_to_cloud_with_pixels(depth);
     if (!o.rgb.empty()) attach_colors(depth_cloud, read_color_image(o.rgb), width, height, o.rgb);
     in.cloud = std::move(depth_cloud.cloud);
@@ -135,12 +145,14 @@ LoadedInput load_input(const EstimateOptions& o) {
   return in;
 }
 
-/// The pixel box [u0, v0, u1, v1) of the fruit's points.
-Json bbox_json(const LoadedInput& in, const std::vector<std::size_t>& fruit_indices) {
+/// The pixel box [u0, v0, u1, v1) of the fruit's points, `pixels` holding each point's pixel
+/// in an image `width` wide.
+Json bbox_json(const std::vector<std::uint32_t>& pixels, int width,
+               const std::vector<std::size_t>& fruit_indices) {
   int u0 = std::numeric_limits<int>::max(), v0 = u0, u1 = -1, v1 = -1;
   for (std::size_t i : fruit_indices) {
-    const int u = static_cast<int>(in.pixels[i] % in.width);
-    const int v = static_cast<int>(in.pixels[i] / in.width);
+    const int u = static_cast<int>(pixels[i] % width);
+    const int v = static_cast<int>(pixels[i] / width);
     u0 = std::min(u0, u);
     v0 = std::min(v0, v);
     u1 = std::max(u1, u + 1);
@@ -199,11 +211,20 @@ void run_estimate_all(const EstimateOptions& o, const LoadedInput& in, const Est
                       const std::optional<WeightModel>& model, double load_ms,
                       const Stopwatch& total) {
   SceneEstimate scene;
+  DepthCloud frame_cloud;  // the points a frame's objects index, with their pixels
   try {
-    scene = estimate_objects(in.cloud, params);
+    if (in.frame) {
+      FrameEstimate frame = estimate_frame_objects(
+          *in.frame, params, in.frame_color ? &*in.frame_color : nullptr, o.rgb);
+      scene = std::move(frame.scene);
+      frame_cloud = std::move(frame.cloud);
+    } else {
+      scene = estimate_objects(in.cloud, params);
+    }
   } catch (const Error& e) {
     throw Error(o.input + ": " + e.what());
   }
+  const std::vector<std::uint32_t>& pixels = in.frame ? frame_cloud.pixels : in.pixels;
   Json fruits = Json::array();
   std::vector<std::pair<std::string, const Mesh*>> meshes;
   for (std::size_t id = 0; id < scene.objects.size(); ++id) {
@@ -223,7 +244,7 @@ void run_estimate_all(const EstimateOptions& o, const LoadedInput& in, const Est
       j["centroid_m"] = vec_json(r.centroid_camera);
     }
     j["id"] = id;
-    if (!in.pixels.empty()) j["bbox_px"] = bbox_json(in, r.fruit_indices);
+    if (!pixels.empty()) j["bbox_px"] = bbox_json(pixels, in.width, r.fruit_indices);
     fruits.push_back(std::move(j));
   }
   for (const auto& [path, mesh] : meshes) write_mesh(path, *mesh);
@@ -317,7 +338,7 @@ void run_estimate(const EstimateOptions& o) {
     return;
   }
   Json j = fruit_json(o, result, model, weight_g);
-  if (!in.pixels.empty()) j["bbox_px"] = bbox_json(in, result.fruit_indices);
+  if (!in.pixels.empty()) j["bbox_px"] = bbox_json(in.pixels, in.width, result.fruit_indices);
   j["timings_ms"] = timings_json(load_ms, result.timings_ms, total);
   print_json(j);
 }

@@ -26,5 +26,5 @@ fruitmesh_add_module(core
     src/xyz.cpp
     src/yaml_subset.cpp
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
 target_compile_features(fruitmesh_core PUBLIC cxx_std_20)

@@ -300,15 +300,19 @@ TEST(CliEstimateFrame, AllMeasuresEveryObjectAndARegionPicksOne) {
     const auto mesh = dir / ("fruit_" + std::to_string(id) + ".ply");
     EXPECT_NEAR(closed_mesh_volume_cm3(mesh), j["fruits"][id]["volume_cm3"].get<double>(), 1e-6);
   }
-  // The strawberry's own pixel box as a region measures it alone, as --all did.
+  // The strawberry's own pixel box as a region measures it alone, as --all did, but for the
+  // plane: --all fits it on the frame's grid of every 4th pixel, one fruit on the whole cloud,
+  // and the two planes' small difference moves where the fruit's base is cut (0.12% here).
+  constexpr double kPlaneSampleTol = 0.005;
   const auto& box = strawberry["bbox_px"];
   const std::string roi =
       std::to_string(box[0].get<int>()) + "," + std::to_string(box[1].get<int>()) + "," +
       std::to_string(box[2].get<int>()) + "," + std::to_string(box[3].get<int>());
   const auto one = run_command("estimate " + f.depth + " --roi " + roi + " --json");
   ASSERT_EQ(one.exit_code, 0) << one.err;
-  EXPECT_DOUBLE_EQ(nlohmann::json::parse(one.out)["volume_cm3"].get<double>(),
-                   strawberry["volume_cm3"].get<double>());
+  EXPECT_NEAR(nlohmann::json::parse(one.out)["volume_cm3"].get<double>(),
+              strawberry["volume_cm3"].get<double>(),
+              kPlaneSampleTol * strawberry["volume_cm3"].get<double>());
 }
 
 /// A sphere hanging in front of the camera with nothing behind it: the exact cap a 640x480

@@ -1,5 +1,7 @@
 #include "fruitmesh/core/depth_image.hpp"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -33,14 +35,10 @@ std::uint32_t read_be32(std::string_view bytes, std::size_t at) {
   return v;
 }
 
-/// CRC-32 as PNG defines it (ISO 3309, reflected polynomial 0xEDB88320).
+/// CRC-32 as PNG defines it (ISO 3309), zlib's: the same polynomial, table-driven.
 std::uint32_t png_crc(std::string_view bytes) {
-  std::uint32_t crc = 0xffffffffu;
-  for (unsigned char byte : bytes) {
-    crc ^= byte;
-    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
-  }
-  return crc ^ 0xffffffffu;
+  return static_cast<std::uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
 }
 
 /// Walks the PNG's chunks before the decoder sees them: lengths within the file, every CRC

@@ -120,9 +120,10 @@ std::vector<GradedFruit> grade_view_all(const GradeInput& in, const EstimatePara
   check_sizes(in);
   std::vector<GradedFruit> out;
   if (in.depth) {
-    const DepthCloud cloud = depth_to_cloud_with_pixels(*in.depth);
-    for (const ObjectEstimate& object : estimate_objects(cloud.cloud, params).objects) {
-      if (object.ok) out.push_back(from_estimate(in, cloud, object.result, 0));
+    // The frame's objects as estimate --all finds them (its table thinned in the image).
+    const FrameEstimate frame = estimate_frame_objects(*in.depth, params);
+    for (const ObjectEstimate& object : frame.scene.objects) {
+      if (object.ok) out.push_back(from_estimate(in, frame.cloud, object.result, 0));
     }
     return out;
   }

@@ -29,7 +29,11 @@ SampleOutcome run_sample(const std::filesystem::path& file, const BatchParams& p
   const auto start = std::chrono::steady_clock::now();
   SampleOutcome outcome;
   try {
-    if (params.all_objects) {
+    if (params.all_objects && lowercase_extension(file) == "png") {
+      // A frame: its table is thinned in the image, not back-projected.
+      outcome.objects =
+          estimate_frame_objects(load_depth_view(file), params.estimate).scene.objects;
+    } else if (params.all_objects) {
       outcome.objects = estimate_objects(load_view(file), params.estimate).objects;
     } else {
       outcome.result = estimate_fruit(load_view(file), params.estimate);
@@ -47,17 +51,19 @@ SampleOutcome run_sample(const std::filesystem::path& file, const BatchParams& p
 
 }  // namespace
 
-PointCloud load_view(const std::filesystem::path& file) {
-  if (lowercase_extension(file) == "png") {
-    // The sidecar in any format parse_intrinsics reads: view.json, else view.yaml or .yml.
-    std::filesystem::path sidecar = file;
-    for (const char* extension : {".json", ".yaml", ".yml"}) {
-      sidecar.replace_extension(extension);
-      if (std::filesystem::exists(sidecar)) break;
-    }
-    if (!std::filesystem::exists(sidecar)) sidecar.replace_extension(".json");  // names it
-    return depth_to_cloud(read_depth_image(file, sidecar));
+DepthImage load_depth_view(const std::filesystem::path& file) {
+  // The sidecar in any format parse_intrinsics reads: view.json, else view.yaml or .yml.
+  std::filesystem::path sidecar = file;
+  for (const char* extension : {".json", ".yaml", ".yml"}) {
+    sidecar.replace_extension(extension);
+    if (std::filesystem::exists(sidecar)) break;
   }
+  if (!std::filesystem::exists(sidecar)) sidecar.replace_extension(".json");  // names it
+  return read_depth_image(file, sidecar);
+}
+
+PointCloud load_view(const std::filesystem::path& file) {
+  if (lowercase_extension(file) == "png") return depth_to_cloud(load_depth_view(file));
   return read_cloud(file).cloud;
 }
 

@@ -299,10 +299,11 @@ EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimatePara
   return estimate_segmented(segment, params, std::move(timings));
 }
 
-SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimateParams& params) {
-  SceneEstimate scene;
-  const std::vector<SegmentResult> segments = timed(
-      scene.timings_ms, "segment", [&] { return segment_objects(camera_cloud, params.segment); });
+namespace {
+
+/// Each object of `segments` through the rest of the chain, into `scene`.
+void estimate_segments(const std::vector<SegmentResult>& segments, const EstimateParams& params,
+                       SceneEstimate& scene) {
   for (const SegmentResult& segment : segments) {
     ObjectEstimate object;
     try {
@@ -318,7 +319,27 @@ SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimatePar
     }
     scene.objects.push_back(std::move(object));
   }
+}
+
+}  // namespace
+
+SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimateParams& params) {
+  SceneEstimate scene;
+  const std::vector<SegmentResult> segments = timed(
+      scene.timings_ms, "segment", [&] { return segment_objects(camera_cloud, params.segment); });
+  estimate_segments(segments, params, scene);
   return scene;
+}
+
+FrameEstimate estimate_frame_objects(const DepthImage& depth, const EstimateParams& params,
+                                     const ColorImage* color, const std::string& color_name) {
+  FrameEstimate frame;
+  FrameObjects segmented = timed(frame.scene.timings_ms, "segment", [&] {
+    return segment_frame_objects(depth, params.segment, color, color_name);
+  });
+  estimate_segments(segmented.objects, params, frame.scene);
+  frame.cloud = std::move(segmented.cloud);
+  return frame;
 }
 
 }  // namespace fruitmesh

@@ -8,6 +8,7 @@
 #include <tuple>
 #include <utility>
 
+#include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/normals.hpp"
@@ -158,8 +159,10 @@ class TableBand {
     sigma_ref_ = std::exp((sy - exponent_ * sx) / n);  // the line's value at z_ref
   }
 
+  /// The band's half-width at depth z.
+  double margin_at_depth_m(double z) const { return std::max(k_ * sigma_ref_ * growth(z), floor_); }
   /// The band's half-width at point p's depth.
-  double margin_m(const Vec3& p) const { return std::max(k_ * sigma_ref_ * growth(p.z()), floor_); }
+  double margin_m(const Vec3& p) const { return margin_at_depth_m(p.z()); }
   /// At the reference depth: SegmentResult::margin_m.
   double reference_margin_m() const { return std::max(k_ * sigma_ref_, floor_); }
   bool above(const Vec3& p) const { return plane_.signed_distance_m(p) > margin_m(p); }
@@ -509,11 +512,12 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
   return result;
 }
 
-std::vector<SegmentResult> segment_objects(const PointCloud& cloud, const SegmentParams& params) {
-  const Scene scene =
-      params.support == Support::kAuto ? auto_scene(cloud, params) : segment_scene(cloud, params);
+namespace {
+
+/// Every object of `scene` with at least min_fruit_points points, largest first.
+std::vector<SegmentResult> objects_of(const PointCloud& cloud, const Scene& scene,
+                                      const SegmentParams& params, const Vec3& ray) {
   const auto& clusters = scene.clusters.clusters;
-  const Vec3 ray = median_viewing_ray(cloud);
   std::vector<SegmentResult> objects;
   for (std::size_t c = 0; c < clusters.size(); ++c) {
     if (clusters[c].size() < params.min_fruit_points) break;  // largest first
@@ -522,6 +526,146 @@ std::vector<SegmentResult> segment_objects(const PointCloud& cloud, const Segmen
   }
   if (objects.empty()) throw too_few(params, clusters.front().size(), "in the largest cluster");
   return objects;
+}
+
+/// The frame's pixels on a grid of every kFrameStride-th column and row: a sample of the image
+/// as even as the image itself, on which the table is fitted and its band measured.
+constexpr int kFrameStride = 4;
+
+/// Per pixel, the back-projection of depth.intrinsics: the normalised ray (x/z, y/z),
+/// undistorted where the lens is, for a pixel at a time.
+class PixelRays {
+ public:
+  explicit PixelRays(const Intrinsics& in) : in_(in), distorted_(in.distorted()) {
+    x_.resize(in.width);
+    y_.resize(in.height);
+    for (int u = 0; u < in.width; ++u) x_[u] = (u - in.cx) / in.fx;
+    for (int v = 0; v < in.height; ++v) y_[v] = (v - in.cy) / in.fy;
+  }
+  Eigen::Vector2d ray(int u, int v) const {
+    return distorted_ ? undistort_normalized(in_, {x_[u], y_[v]}) : Eigen::Vector2d(x_[u], y_[v]);
+  }
+  Vec3 point(int u, int v, double z) const {
+    const Eigen::Vector2d r = ray(u, v);
+    return {r.x() * z, r.y() * z, z};
+  }
+  /// Per column, n_x x/z and per row, n_y y/z + n_z, for an undistorted lens: the signed
+  /// distance of pixel (u, v) at depth z to the plane (n, d) is then z (col[u] + row[v]) + d.
+  bool distorted() const { return distorted_; }
+  std::vector<double> column_terms(const Vec3& n) const {
+    std::vector<double> out(x_.size());
+    for (std::size_t u = 0; u < x_.size(); ++u) out[u] = n.x() * x_[u];
+    return out;
+  }
+  std::vector<double> row_terms(const Vec3& n) const {
+    std::vector<double> out(y_.size());
+    for (std::size_t v = 0; v < y_.size(); ++v) out[v] = n.y() * y_[v] + n.z();
+    return out;
+  }
+
+ private:
+  const Intrinsics& in_;
+  bool distorted_;
+  std::vector<double> x_, y_;
+};
+
+}  // namespace
+
+std::vector<SegmentResult> segment_objects(const PointCloud& cloud, const SegmentParams& params) {
+  const Scene scene =
+      params.support == Support::kAuto ? auto_scene(cloud, params) : segment_scene(cloud, params);
+  return objects_of(cloud, scene, params, median_viewing_ray(cloud));
+}
+
+FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams& params,
+                                   const ColorImage* color, const std::string& color_name) {
+  const Intrinsics& in = depth.intrinsics;
+  FrameObjects out;
+  out.frame_points = static_cast<std::size_t>(
+      depth.pixels.size() - std::count(depth.pixels.begin(), depth.pixels.end(), 0));
+  const auto whole_frame = [&](const SegmentParams& p) {
+    out.cloud = depth_to_cloud_with_pixels(depth);
+    if (color) attach_colors(out.cloud, *color, in.width, in.height, color_name);
+    out.objects = segment_objects(out.cloud.cloud, p);
+    out.table_thinned = false;
+    return std::move(out);
+  };
+  if (params.support == Support::kNone) return whole_frame(params);
+
+  const PixelRays rays(in);
+  const auto value_at = [&](int u, int v) {
+    return depth.pixels[static_cast<std::size_t>(v) * in.width + u];
+  };
+  PointCloud grid;
+  for (int v = 0; v < in.height; v += kFrameStride) {
+    for (int u = 0; u < in.width; u += kFrameStride) {
+      if (const std::uint16_t value = value_at(u, v)) {
+        grid.points.push_back(rays.point(u, v, value * in.metres_per_unit));
+      }
+    }
+  }
+  PlaneResult plane;
+  try {
+    plane = fit_plane(grid, params.plane);
+  } catch (const Error&) {
+    // No table on the grid: the whole cloud decides (kAuto's flatness test, kTable's error).
+    return whole_frame(params);
+  }
+  const TableBand band(grid, plane, params);
+  // The band at every depth value the frame holds, once: a frame has a million pixels.
+  std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max(), highest = 0;
+  for (const std::uint16_t value : depth.pixels) {
+    if (value == 0) continue;
+    lowest = std::min(lowest, value);
+    highest = std::max(highest, value);
+  }
+  std::vector<double> margin(static_cast<std::size_t>(highest - lowest) + 1);
+  for (std::size_t k = 0; k < margin.size(); ++k) {
+    margin[k] = band.margin_at_depth_m((lowest + static_cast<double>(k)) * in.metres_per_unit);
+  }
+
+  // The grid's pixels stay whatever they are, so the plane's inliers are the grid's; off the
+  // grid, a pixel in the band is table and is left out, every other pixel is kept.
+  TableCut cut;
+  cut.margin_m = band.reference_margin_m();
+  std::vector<std::size_t> grid_row;  // per grid point, its row in out.cloud
+  grid_row.reserve(grid.size());
+  PointCloud& cloud = out.cloud.cloud;
+  const Vec3& n = plane.plane.normal;
+  const std::vector<double> column = rays.column_terms(n), row = rays.row_terms(n);
+  for (int v = 0; v < in.height; ++v) {
+    const bool grid_row_v = v % kFrameStride == 0;
+    for (int u = 0; u < in.width; ++u) {
+      const std::uint16_t value = value_at(u, v);
+      if (value == 0) continue;
+      const double z = value * in.metres_per_unit;
+      double facing = column[u] + row[v];  // n . (x/z, y/z, 1)
+      if (rays.distorted()) {
+        const Eigen::Vector2d r = rays.ray(u, v);
+        facing = n.x() * r.x() + n.y() * r.y() + n.z();
+      }
+      const double distance = z * facing + plane.plane.d_m;
+      const double m = margin[value - lowest];
+      const bool on_grid = grid_row_v && u % kFrameStride == 0;
+      if (distance < -m) ++cut.behind;
+      if (!on_grid && std::abs(distance) <= m) continue;
+      if (on_grid) grid_row.push_back(cloud.size());
+      if (distance > m) cut.above.push_back(cloud.size());
+      cloud.points.push_back(rays.point(u, v, z));
+      out.cloud.pixels.push_back(static_cast<std::uint32_t>(v * in.width + u));
+    }
+  }
+  if (params.support == Support::kAuto && cut.behind > cut.above.size()) {
+    return whole_frame(params);  // not a table (auto_scene's test): the whole cloud decides
+  }
+  for (std::size_t& i : plane.inliers) i = grid_row[i];
+  cut.plane = std::move(plane);
+  if (color) attach_colors(out.cloud, *color, in.width, in.height, color_name);
+  const Scene scene = segment_scene(cloud, with_support(params, Support::kTable), &cut);
+  out.objects = objects_of(cloud, scene, params, median_viewing_ray(grid));
+  for (SegmentResult& object : out.objects) object.points.input = out.frame_points;
+  out.table_thinned = true;
+  return out;
 }
 
 }  // namespace fruitmesh

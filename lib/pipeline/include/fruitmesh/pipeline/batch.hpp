@@ -19,6 +19,8 @@ namespace fruitmesh {
 /// fruitmesh/core/intrinsics.hpp) sit beside it with the same stem: view.json, else view.yaml
 /// or view.yml.
 PointCloud load_view(const std::filesystem::path& file);
+/// The depth image of a PNG view, with the intrinsics beside it as load_view finds them.
+DepthImage load_depth_view(const std::filesystem::path& file);
 
 struct SampleOutcome {
   bool ok = false;

@@ -143,4 +143,14 @@ struct SceneEstimate {
 };
 SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimateParams& params = {});
 
+/// estimate_objects on a depth frame, its table thinned in the image (segment_frame_objects):
+/// the objects, and the points they index with each point's pixel.
+struct FrameEstimate {
+  SceneEstimate scene;
+  DepthCloud cloud;
+};
+FrameEstimate estimate_frame_objects(const DepthImage& depth, const EstimateParams& params = {},
+                                     const ColorImage* color = nullptr,
+                                     const std::string& color_name = {});
+
 }  // namespace fruitmesh

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 #include "fruitmesh/segment/clusters.hpp"
 #include "fruitmesh/segment/outliers.hpp"
@@ -118,6 +119,30 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
 /// few fruit points" when no object is that big.
 std::vector<SegmentResult> segment_objects(const PointCloud& cloud,
                                            const SegmentParams& params = {});
+
+/// A depth frame's objects, segmented with the table thinned in the image.
+struct FrameObjects {
+  /// The points segmented, each with its pixel: where a table was found, the pixels of a grid
+  /// of every 4th column and row and every other pixel not in the table's noise band (the
+  /// objects, what lies behind the table); else the whole frame. Objects' indices refer to it.
+  DepthCloud cloud;
+  std::vector<SegmentResult> objects;  ///< as segment_objects gives them
+  std::size_t frame_points = 0;        ///< pixels with depth in the frame (points.input)
+  bool table_thinned = false;          ///< the table was left out off the grid
+};
+
+/// segment_objects on a depth frame without back-projecting its table: the placement plane
+/// and its noise band are fitted on the grid of every 4th pixel (the image's own even sample),
+/// and of the pixels off that grid only those outside the band become points, so every point
+/// above the table is there as in the whole cloud, and the table, most of a frame, costs one
+/// test a pixel. The plane's inliers (SegmentCounts::plane) are the grid's. When the grid
+/// holds no plane, or kAuto finds more behind it than in front (not a table), or for
+/// Support::kNone, the whole frame's cloud is segmented instead. `color`, aligned with the
+/// depth, colours the points (Error naming `color_name` when its size differs). Throws as
+/// segment_objects does.
+FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams& params = {},
+                                   const ColorImage* color = nullptr,
+                                   const std::string& color_name = {});
 
 /// The points of `cloud` at `indices`, with their normals and colours when present.
 /// Throws Error if an index is out of range.
