@@ -25,6 +25,7 @@ fruitmesh_add_test(test_volume
 fruitmesh_add_test(test_segment
   SOURCES segment/test_plane.cpp segment/test_outliers.cpp segment/test_clusters.cpp
           segment/test_segment.cpp segment/test_veil.cpp segment/test_frame_segment.cpp
+          segment/test_coverage.cpp
   LIBS fruitmesh::segment)
 fruitmesh_add_test(test_frame
   SOURCES frame/test_fruit_frame.cpp
@@ -54,7 +55,7 @@ fruitmesh_add_test(test_register
 add_dependencies(test_register fruitmesh)
 fruitmesh_add_test(test_rig
   SOURCES rig/test_render.cpp rig/test_noise.cpp rig/test_view_output.cpp rig/test_scene.cpp
-          rig/test_synthetic.cpp rig/test_model_io.cpp rig/test_scan.cpp
+          rig/test_synthetic.cpp rig/test_model_io.cpp rig/test_scan.cpp rig/test_all_sides.cpp
   LIBS fruitmesh::rig fruitmesh::volume nlohmann_json::nlohmann_json)
 add_dependencies(test_rig fruitmesh)
 fruitmesh_add_test(test_grade

@@ -16,6 +16,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/rig/all_sides.hpp"
 #include "fruitmesh/rig/camera.hpp"
 #include "fruitmesh/rig/dataset.hpp"
 #include "fruitmesh/rig/synthetic.hpp"
@@ -57,6 +58,8 @@ struct ScanOptions {
   std::string belt_mm_s;  // empty: not given
   double frame_interval_ms = 0;
   bool frame_interval_given = false;
+  int all_sides = 0;  // > 0: clouds of this many points from all sides instead of views
+  double all_sides_sigma_mm = 0.5;
   bool json = false;
   bool scenes_given = false;
   bool pile_given = false;
@@ -242,9 +245,46 @@ void check_usage(const ScanOptions& o) {
   }
 }
 
+/// scan --all-sides N: one cloud from all sides a fruit (rig/all_sides.hpp).
+void run_all_sides(const ScanOptions& o, const Stopwatch& total) {
+  if (o.all_sides < 1) throw Error("scan: --all-sides needs at least one point a cloud");
+  if (o.pile_given || o.frames > 0 || o.maturity || !o.light.empty() || !o.belt_mm_s.empty() ||
+      o.tilt_deg != 0 || o.domain != "fixed" || !o.resolution.empty()) {
+    throw Error(
+        "scan: --all-sides makes clouds, not camera views: it takes no --pile, --frames, "
+        "--maturity, --light, --belt-mm-s, --tilt, --domain or --resolution");
+  }
+  rig::AllSidesParams params;
+  params.points = static_cast<std::size_t>(o.all_sides);
+  params.sigma_m = o.all_sides_sigma_mm * 1e-3;
+  params.seed = o.seed;
+  const std::vector<rig::DatasetFruit> fruits = make_fruits(o);
+  const rig::ScanResult result = rig::write_all_sides(fruits, o.out, params);
+  if (!o.json) {
+    std::cout << o.out << ": " << result.views.size() << " clouds from all sides, " << params.points
+              << " points each (noise " << o.all_sides_sigma_mm << " mm), "
+              << static_cast<double>(result.bytes_written) / 1e6 << " MB, "
+              << total.elapsed_ms() / 1000 << " s\n";
+    return;
+  }
+  Json j;
+  j["out"] = o.out;
+  j["clouds"] = result.views.size();
+  j["points"] = params.points;
+  j["sigma_mm"] = o.all_sides_sigma_mm;
+  j["bytes"] = result.bytes_written;
+  j["manifest"] = (std::filesystem::path(o.out) / "manifest.csv").string();
+  j["timings_ms"] = {{"total", total.elapsed_ms()}};
+  print_json(j);
+}
+
 void run_scan(const ScanOptions& o) {
   Stopwatch total;
   check_usage(o);
+  if (o.all_sides != 0) {
+    run_all_sides(o, total);
+    return;
+  }
   rig::ScanParams params;
   params.heights_m = parse_list(o.heights, "--heights");
   params.rolls_deg = parse_rolls(o.rolls);
@@ -388,6 +428,12 @@ void register_scan(CLI::App& root) {
   cmd->add_option("--frame-interval-ms", o->frame_interval_ms,
                   "With --belt-mm-s: time between a pile's two frames, milliseconds")
       ->each([o](const std::string&) { o->frame_interval_given = true; });
+  cmd->add_option("--all-sides", o->all_sides,
+                  "Instead of views: one cloud of N points over each fruit's whole surface, as a "
+                  "turntable or photogrammetry fuses it (docs/rig.md)");
+  cmd->add_option("--all-sides-sigma-mm", o->all_sides_sigma_mm,
+                  "--all-sides: Gaussian noise per axis, millimetres")
+      ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Rendering threads")->capture_default_str();
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
   cmd->callback([o] { run_scan(*o); });

@@ -2,6 +2,7 @@ find_package(embree 3 REQUIRED CONFIG)  # target: embree
 
 fruitmesh_add_module(rig
   SOURCES
+    src/all_sides.cpp
     src/camera.cpp
     src/dataset.cpp
     src/embree_scene.cpp

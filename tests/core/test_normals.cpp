@@ -5,7 +5,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <numbers>
 #include <random>
+#include <vector>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/normals.hpp"
@@ -111,6 +113,66 @@ TEST(Smoothing, HalvesSensorLikeNoiseAlongTheNormal) {
   for (const Vec3& p : smoothed) squares += (p.z() - 0.35) * (p.z() - 0.35);
   EXPECT_LT(std::sqrt(squares / static_cast<double>(smoothed.size())), 0.0006);
   EXPECT_THROW(smooth_to_local_planes(KdTree(points), 2), Error);
+}
+
+// Samples of a torus (tube radius r about a circle of radius R in the xy plane) with their
+// true outward normals: a closed surface no single viewpoint sees whole, and not star-shaped,
+// so the direction from the centroid is inward on the hole's side.
+struct Samples {
+  std::vector<Vec3> points, normals;
+};
+Samples torus_samples(double R, double r, std::size_t n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(0, 2 * std::numbers::pi), unit(0, 1);
+  Samples s;
+  while (s.points.size() < n) {
+    const double u = angle(rng), v = angle(rng);
+    // Uniform by area: the tube's circumference at v scales as R + r cos v.
+    if (unit(rng) * (R + r) > R + r * std::cos(v)) continue;
+    const Vec3 out(std::cos(v) * std::cos(u), std::cos(v) * std::sin(u), std::sin(v));
+    s.points.push_back(Vec3((R + r * std::cos(v)) * std::cos(u),
+                            (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)) +
+                       Vec3(0, 0, 0.4));
+    s.normals.push_back(out);
+  }
+  return s;
+}
+
+TEST(OutwardNormals, ASphereAndATorusAreOrientedOutward) {
+  // A sphere's samples: every normal outward and along the radius.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss;
+  std::vector<Vec3> sphere;
+  const Vec3 centre(0.01, -0.02, 0.4);
+  for (int i = 0; i < 4000; ++i) {
+    sphere.push_back(centre + 0.03 * Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized());
+  }
+  const std::vector<Vec3> on_sphere = outward_normals(sphere, 20);
+  for (std::size_t i = 0; i < sphere.size(); ++i) {
+    // Twenty samples over a 3 cm sphere's 4000 span about 5 degrees: the plane's tilt from
+    // the true normal stays within a few degrees (cos 10 degrees = 0.985).
+    EXPECT_GT(on_sphere[i].dot((sphere[i] - centre).normalized()), 0.985) << i;
+  }
+  // A torus (R 30 mm, r 12 mm): the propagation crosses the hole's side, where "away from the
+  // centroid" is inward; every normal within 15 degrees of the true one.
+  const Samples torus = torus_samples(0.03, 0.012, 6000, 5);
+  const std::vector<Vec3> on_torus = outward_normals(torus.points, 20);
+  std::size_t outward = 0;
+  for (std::size_t i = 0; i < torus.points.size(); ++i) {
+    outward += on_torus[i].dot(torus.normals[i]) > std::cos(15 * std::numbers::pi / 180);
+  }
+  EXPECT_EQ(outward, torus.points.size());
+}
+
+TEST(OutwardNormals, BadInputIsRefused) {
+  const std::vector<Vec3> few = {Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(0, 1, 1)};
+  EXPECT_THROW(outward_normals(few, 20), Error);
+  EXPECT_THROW(outward_normals(few, 2), Error);
+  std::vector<Vec3> with_nan(30, Vec3(0, 0, 1));
+  for (std::size_t i = 0; i < with_nan.size(); ++i)
+    with_nan[i].x() = 0.001 * static_cast<double>(i);
+  with_nan[4].y() = NAN;
+  EXPECT_THROW(outward_normals(with_nan, 10), Error);
 }
 
 }  // namespace

@@ -10,7 +10,9 @@
 #include "analytic_scan.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/primitives.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
+#include "fruitmesh/rig/all_sides.hpp"
 #include "segment/synthetic_scene.hpp"
 
 namespace fruitmesh {
@@ -280,6 +282,35 @@ TEST(Estimate, RefusesACloudWithoutFruit) {
   scene.semi_axes_m = Vec3(1e-4, 1e-4, 1e-4);  // far below a pixel: the camera sees only table
   EXPECT_THROW(estimate_fruit(test::analytic_scan(scene)), Error);
   EXPECT_THROW(volume_method_from_name("mirror-foo"), Error);
+}
+
+TEST(Estimate, ACloudFromAllSidesIsClosedWithoutCompletion) {
+  // A 25 mm sphere sampled all around with 0.5 mm noise, 0.4 m in front of the camera: seen
+  // from all sides, so neither the veil filter nor a mirror; Poisson's surface through the
+  // noise's middle.
+  constexpr double kRadius = 0.025;
+  PointCloud cloud = rig::sample_all_sides(make_icosphere(kRadius, 5), 20000, 0.0005, 2);
+  for (Vec3& p : cloud.points) p += Vec3(0.01, -0.02, 0.4);
+  const EstimateResult r = estimate_fruit(cloud);
+  EXPECT_EQ(r.completion_plane, "all-sides");
+  EXPECT_EQ(r.method, VolumeMethod::kPoisson);
+  EXPECT_FALSE(r.on_table);
+  EXPECT_TRUE(r.watertight);
+  EXPECT_EQ(r.points.veil_removed, 0u);
+  // The icosphere is 0.06% smaller than the sphere; the smoothing onto 20-point planes pulls a
+  // curved surface in by about a tenth of a millimetre (docs/pipeline.md): 1.5% allowed, -0.4%
+  // measured on the YCB fruit.
+  const double sphere_cm3 = 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3) * 1e6;
+  EXPECT_NEAR(r.features.volume_cm3, sphere_cm3, 0.015 * sphere_cm3);
+  // The mirror strategies drop their mirror: mirror-hull closes by the hull alone, which wraps
+  // the noise's outside and so lies above the truth.
+  EstimateParams hull;
+  hull.method = VolumeMethod::kMirrorHull;
+  const EstimateResult h = estimate_fruit(cloud, hull);
+  EXPECT_EQ(h.method, VolumeMethod::kHull);
+  EXPECT_EQ(h.completion_plane, "all-sides");
+  EXPECT_GT(h.features.volume_cm3, sphere_cm3);
+  EXPECT_LT(h.features.volume_cm3, 1.1 * sphere_cm3);
 }
 
 }  // namespace

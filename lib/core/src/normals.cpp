@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <queue>
 #include <string>
+#include <tuple>
 
 #include "fruitmesh/core/error.hpp"
 
@@ -181,6 +184,67 @@ std::vector<Vec3> estimate_normals(const KdTree& tree, const NormalParams& param
 std::vector<Vec3> smooth_to_local_planes(const KdTree& tree, std::size_t k) {
   check_inputs(tree, k, "smoothing");
   return smooth_to_local_planes(tree.points(), knn_lists(tree, k - 1), k);
+}
+
+std::vector<Vec3> outward_normals(const std::vector<Vec3>& points, std::size_t k) {
+  if (k < 3) throw Error("outward_normals: k must be at least 3");
+  if (points.size() < k) {
+    throw Error("outward_normals: " + std::to_string(points.size()) +
+                " points, fewer than k = " + std::to_string(k));
+  }
+  const NeighborLists lists = knn_lists(points, k - 1);  // throws for a non-finite coordinate
+  const std::size_t n = points.size();
+  Vec3 centroid = Vec3::Zero();
+  for (const Vec3& p : points) centroid += p;
+  centroid /= static_cast<double>(n);
+  std::vector<Vec3> normals(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const LocalPlane plane = fit_local_plane(points, lists, i, k);
+    const Vec3 away = (points[i] - centroid).normalized();
+    normals[i] = plane.planar ? plane.normal : (away.allFinite() ? away : Vec3::UnitZ());
+  }
+  // The k-nearest graph made symmetric: j is i's neighbour when either lists the other.
+  std::vector<std::vector<std::size_t>> adjacent(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t r = lists.row_begin(i); r < lists.row_end(i); ++r) {
+      const std::size_t j = lists.indices[r];
+      adjacent[i].push_back(j);
+      adjacent[j].push_back(i);
+    }
+  }
+  // Prim's tree, grown from each component's farthest point in turn.
+  std::vector<std::size_t> by_distance(n);
+  for (std::size_t i = 0; i < n; ++i) by_distance[i] = i;
+  std::sort(by_distance.begin(), by_distance.end(), [&](std::size_t a, std::size_t b) {
+    return (points[a] - centroid).squaredNorm() > (points[b] - centroid).squaredNorm();
+  });
+  std::vector<bool> oriented(n, false);
+  using Edge = std::tuple<double, std::size_t, std::size_t>;  // weight, parent, child
+  std::priority_queue<Edge, std::vector<Edge>, std::greater<>> frontier;
+  const auto reach = [&](std::size_t i) {
+    oriented[i] = true;
+    for (std::size_t j : adjacent[i]) {
+      if (!oriented[j]) frontier.emplace(1.0 - std::abs(normals[i].dot(normals[j])), i, j);
+    }
+  };
+  for (std::size_t root : by_distance) {
+    if (oriented[root]) continue;
+    if (normals[root].dot(points[root] - centroid) < 0) normals[root] = -normals[root];
+    reach(root);
+    while (!frontier.empty()) {
+      const auto [weight, parent, child] = frontier.top();
+      frontier.pop();
+      if (oriented[child]) continue;
+      if (normals[child].dot(normals[parent]) < 0) normals[child] = -normals[child];
+      reach(child);
+    }
+  }
+  double flux = 0;
+  for (std::size_t i = 0; i < n; ++i) flux += normals[i].dot(points[i] - centroid);
+  if (flux < 0) {
+    for (Vec3& normal : normals) normal = -normal;
+  }
+  return normals;
 }
 
 }  // namespace fruitmesh

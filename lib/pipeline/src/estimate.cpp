@@ -126,6 +126,10 @@ namespace {
 /// touches nothing (a metre is beyond any fruit).
 constexpr double kViewingPlaneBehindM = 1.0;
 
+/// Neighbours of each local plane whose normals are oriented over a cloud seen from all sides:
+/// the smoothing's and the veil filter's 20.
+constexpr std::size_t kAllSidesNormalNeighbours = 20;
+
 Vec3 centroid_of(const PointCloud& cloud) {
   Vec3 sum = Vec3::Zero();
   for (const Vec3& p : cloud.points) sum += p;
@@ -145,7 +149,30 @@ Plane viewing_plane(const PointCloud& fruit) {
 /// fruit, or seen more obliquely than the tune collection's views were (kHeightfieldMaxTiltDeg
 /// between the ray to the fruit and the table normal), the paper's chain closes it instead,
 /// which mirrors the hidden side (docs/pipeline.md, section 6d).
-VolumeMethod effective_method(VolumeMethod method, bool on_table, const Vec3& viewpoint) {
+/// A cloud seen from all sides needs no completion: a strategy closes it as it is, the
+/// mirror's strategies without their mirror, and the default and the solid of revolution by
+/// Poisson's surface, which passes through the middle of the noise where the hull and the
+/// alpha shape wrap its outside (docs/pipeline.md, "Seen from all sides").
+VolumeMethod effective_method(VolumeMethod method, bool on_table, const Vec3& viewpoint,
+                              bool all_sides) {
+  if (all_sides) {
+    switch (method) {
+      case VolumeMethod::kMirrorHull:
+        return VolumeMethod::kHull;
+      case VolumeMethod::kMirrorAlpha:
+        return VolumeMethod::kAlpha;
+      case VolumeMethod::kMirrorWrap:
+        return VolumeMethod::kWrap;
+      case VolumeMethod::kMirrorAfront:
+        return VolumeMethod::kAfront;
+      case VolumeMethod::kMirrorPoisson:
+      case VolumeMethod::kRevolution:
+      case VolumeMethod::kHeightfieldScaled:
+        return VolumeMethod::kPoisson;
+      default:
+        return method;
+    }
+  }
   if (method != VolumeMethod::kHeightfieldScaled) return method;
   if (!on_table) return VolumeMethod::kMirrorHull;
   const double cos_tilt = -viewpoint.normalized().z();  // the ray -viewpoint against +z
@@ -193,7 +220,9 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   input.table_offset_m = frame.z_plane_m;
   const Mat3 R = frame.T_camera_fruit.topLeftCorner<3, 3>();
   input.viewpoint = -R.transpose() * frame.T_camera_fruit.topRightCorner<3, 1>();
-  const VolumeMethod method = effective_method(params.method, segment.on_table, input.viewpoint);
+  const bool all_sides = segment.coverage.all_sides;
+  const VolumeMethod method =
+      effective_method(params.method, segment.on_table, input.viewpoint, all_sides);
   result.method = method;
   Mesh mesh;
   double volume_m3 = 0;
@@ -237,6 +266,15 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
     input.points = frame.cloud.points;
   }
   const SurfaceMethod surface_method = surface_method_of(method);
+  if (all_sides) {
+    result.completion_plane = "all-sides";
+    // No one viewpoint faces every point: Poisson takes normals oriented over the surface.
+    if (surface_method == SurfaceMethod::kPoisson) {
+      input.normals = timed(timings, "normals", [&] {
+        return outward_normals(input.points, kAllSidesNormalNeighbours);
+      });
+    }
+  }
   if (closed) {
     // The fitted solid is the surface.
   } else if (surface_method == SurfaceMethod::kHull) {

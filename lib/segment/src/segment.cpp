@@ -288,9 +288,17 @@ Scene segment_scene(const PointCloud& cloud, const SegmentParams& params, TableC
   result.points.outliers_removed = filtered.removed;
   scene.sor_kept_rows = filtered.kept;
   const std::vector<std::size_t> sor_kept = compose(above, filtered.kept);
-  // Veil points (flying pixels) come in sheets, which the statistical filter keeps.
+  // Veil points (flying pixels) come in sheets, which the statistical filter keeps. A cloud
+  // seen from all sides was fused from several cameras, whose far sides are seen edge-on from
+  // this one's viewpoint but are no flying pixels.
   scene.sor_neighbors = restrict_lists(scene.above_neighbors, filtered.kept);
-  scene.veil = remove_veil_points(select_points(cloud, sor_kept), scene.sor_neighbors, params.veil);
+  const PointCloud sor_cloud = select_points(cloud, sor_kept);
+  if (!result.on_table) {
+    result.coverage = view_coverage(sor_cloud.points, Vec3::Zero(), params.coverage);
+  }
+  VeilParams veil = params.veil;
+  if (result.coverage.all_sides) veil.max_incidence_deg = 90;
+  scene.veil = remove_veil_points(sor_cloud, scene.sor_neighbors, veil);
   result.points.veil_removed = scene.veil.removed;
   scene.kept = compose(sor_kept, scene.veil.kept);
   scene.kept_cloud = select_points(cloud, scene.kept);

@@ -65,6 +65,18 @@ std::vector<LocalPlane> fit_local_planes(const std::vector<Vec3>& points,
 std::vector<Vec3> project_onto_planes(const std::vector<Vec3>& points,
                                       const std::vector<LocalPlane>& planes);
 
+/// Outward unit normals of samples of a closed surface seen from all sides, where no single
+/// viewpoint orients them: each point's local-plane normal (k nearest, itself included),
+/// oriented by Hoppe et al.'s propagation (SIGGRAPH 1992): along a minimum spanning tree of the
+/// k-nearest graph weighted 1 - |n_i . n_j|, so orientation passes between near-parallel
+/// planes first, each normal turned to agree with its parent's. A component starts from its
+/// point farthest from the centroid, whose outward normal points away from it. Then the sign
+/// the divergence theorem fixes: over a closed surface the integral of n . (p - c) is three
+/// times the volume, positive, so a negative sum turns every normal. A degenerate
+/// neighbourhood's normal is the direction from the centroid. Throws Error for fewer than k
+/// points, k < 3, or a coordinate that is not finite.
+std::vector<Vec3> outward_normals(const std::vector<Vec3>& points, std::size_t k);
+
 /// The eigenvalues of a symmetric positive semi-definite 3x3 matrix (a covariance) and a unit
 /// eigenvector of the smallest, the normal of a local plane fit (paper 001, eq. 2).
 struct SmallestEigenpair {

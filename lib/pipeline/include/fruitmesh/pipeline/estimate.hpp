@@ -110,7 +110,8 @@ struct EstimateResult {
   bool completion_converged = true;
   /// The completion: the mirror plane "paper" (eq. 9), "rim" (a standing fruit) or
   /// "silhouette" (no table: the widest ring of the silhouette seen along the viewing ray);
-  /// "revolution" (the fitted solid); or "none".
+  /// "revolution" (the fitted solid); "all-sides" (none needed: the cloud was seen from all
+  /// sides, SegmentResult::coverage); or "none".
   std::string completion_plane = "none";
   /// The method that made the surface: the one asked for, or mirror-hull where the default
   /// hands over (no table, an oblique view).

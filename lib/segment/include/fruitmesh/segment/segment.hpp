@@ -11,6 +11,7 @@
 #include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/point_cloud.hpp"
 #include "fruitmesh/segment/clusters.hpp"
+#include "fruitmesh/segment/coverage.hpp"
 #include "fruitmesh/segment/outliers.hpp"
 #include "fruitmesh/segment/plane.hpp"
 #include "fruitmesh/segment/veil.hpp"
@@ -44,6 +45,9 @@ struct SegmentParams {
                                       ///< later stages' follow the point count; 0 keeps all
   OutlierParams outliers;             ///< statistical outlier removal (eqs. 1-3)
   VeilParams veil;                    ///< flying-pixel removal after it
+  CoverageParams coverage;            ///< with no table: was the cloud seen from all sides?
+                                      ///< Then it is not one camera's, and has no flying
+                                      ///< pixels to remove: the veil filter is off
   ClusterParams clusters;             ///< Euclidean clustering of what survives
   std::size_t neighbors_k = 20;       ///< neighbours searched per point above the plane, at
                                       ///< least: the filters take theirs from this one search,
@@ -88,6 +92,8 @@ struct SegmentResult {
                                            ///< removed after it, a new fit elsewhere; empty when
                                            ///< the veil filter did not run
   bool on_table = true;                    ///< a placement plane was fitted (Support)
+  Coverage coverage;                       ///< with no table, the cloud's coverage from the
+                                           ///< camera (view_coverage); all_sides false else
   PlaneResult plane;                       ///< the placement plane (normal toward the camera);
                                            ///< default when !on_table
   SegmentCounts points;                    ///< counts at each step
