@@ -208,7 +208,9 @@ TEST(SilhouetteWidest, FindsASpheresEquatorBelowAGrazingCut) {
 
 // An ellipsoid with an axis along the view has meridians that are ellipses centred level with
 // its centre, which the fit's conic is: exact on a cap cut a fifth of the depth semi-axis above
-// the equator, oblate or prolate.
+// the equator when the ellipsoid is no deeper than it is wide across the view (oblate). A
+// prolate one, deeper than a round section allows, is held at the round-section bound: short of
+// its centre, by less than its depth's excess over its width.
 TEST(SilhouetteWidest, AnEllipsoidsCutCapMirrorsAboutItsCentre) {
   for (const Vec3& semi : {Vec3(0.02, 0.014, 0.011), Vec3(0.015, 0.015, 0.02)}) {
     Vec3 centre;
@@ -216,7 +218,12 @@ TEST(SilhouetteWidest, AnEllipsoidsCutCapMirrorsAboutItsCentre) {
     std::erase_if(half.points, [&](const Vec3& p) { return p.z() > centre.z() - 0.2 * semi.z(); });
     const double error_m = silhouette_widest_z(half) - centre.z();
     constexpr double kExactTol_m = 1e-9;  // as for the sphere
-    EXPECT_NEAR(error_m, 0.0, kExactTol_m) << semi.transpose();
+    if (semi.z() <= std::min(semi.x(), semi.y())) {
+      EXPECT_NEAR(error_m, 0.0, kExactTol_m) << semi.transpose();
+    } else {
+      EXPECT_LT(error_m, 0.0) << semi.transpose();
+      EXPECT_GT(error_m, -(semi.z() - std::min(semi.x(), semi.y()))) << semi.transpose();
+    }
   }
 }
 

@@ -111,7 +111,7 @@ TEST(Estimate, ASphereWithNoTableCompletesAboutItsSilhouette) {
 // SR300-like noise (1.6 mm at 0.45 m), the default chain: the same sphere hanging and lying on
 // a table, ten noise seeds each. Both completions see the same visible half, but the table
 // pins the hidden side where the widest ring must be extrapolated from the noisy profile:
-// measured +3.0% mean and 3.6% sd hanging against -4.3% and 0.46% on the table
+// measured -1.2% mean and 2.1% sd hanging against +3.6% and 0.6% on the table
 // (docs/pipeline.md, "No table"). The bounds hold the hanging figures near what was measured.
 constexpr double kHangingMeanBound = 0.06, kHangingSdBound = 0.05;
 

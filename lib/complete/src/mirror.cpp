@@ -1,6 +1,7 @@
 #include "fruitmesh/complete/mirror.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -249,6 +250,38 @@ MirrorResult horizontal_mirror_complete(const PointCloud& cloud, double z_plane_
   return result;
 }
 
+namespace {
+
+/// A depth camera loses a surface seen more obliquely than about 70-85 degrees (veil.hpp), so
+/// the silhouette's rim is seen at least this far round: its half-width is at least
+/// sin(kMinRimIncidenceDeg) of the widest ring's.
+constexpr double kMinRimIncidenceDeg = 70.0;
+
+/// The deepest the long axis can lie if the fruit's cross-sections are round: its top plus the
+/// widest ring's largest possible half-width across the long axis, from the rim points (each
+/// sector's outermost) along the silhouette's minor principal axis.
+double round_section_depth(const PointCloud& cloud, const std::vector<Vec3>& rim, double z_min) {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Vec3& p : cloud.points) centre += p.head<2>();
+  centre /= static_cast<double>(cloud.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const Vec3& p : cloud.points) {
+    const Eigen::Vector2d d = p.head<2>() - centre;
+    scatter += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(scatter);
+  const Eigen::Vector2d across = solver.eigenvectors().col(0);  // eigenvalues ascending
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Vec3& p : rim) {
+    const double offset = (p.head<2>() - centre).dot(across);
+    lo = std::min(lo, offset);
+    hi = std::max(hi, offset);
+  }
+  return z_min + 0.5 * (hi - lo) / std::sin(kMinRimIncidenceDeg * std::numbers::pi / 180.0);
+}
+
+}  // namespace
+
 double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& params) {
   if (params.sectors < 3 || !(params.band_fraction > 0.0 && params.band_fraction <= 1.0) ||
       params.min_sector_points < 3) {
@@ -260,6 +293,7 @@ double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& para
   const auto sectors = static_cast<std::size_t>(params.sectors);
   // Each sector's rim: its outermost point's depth.
   std::vector<double> rim_radius(sectors, -1.0), rim_z(sectors, 0.0);
+  std::vector<Vec3> rim_point(sectors, Vec3::Zero());
   double z_min = std::numeric_limits<double>::infinity();
   for (const Vec3& p : cloud.points) {
     z_min = std::min(z_min, p.z());
@@ -268,11 +302,16 @@ double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& para
     if (rho > rim_radius[s]) {
       rim_radius[s] = rho;
       rim_z[s] = p.z();
+      rim_point[s] = p;
     }
   }
   std::vector<double> rims;
+  std::vector<Vec3> rim_points;
   for (std::size_t s = 0; s < sectors; ++s) {
-    if (rim_radius[s] >= 0.0) rims.push_back(rim_z[s]);
+    if (rim_radius[s] >= 0.0) {
+      rims.push_back(rim_z[s]);
+      rim_points.push_back(rim_point[s]);
+    }
   }
   std::nth_element(rims.begin(), rims.begin() + rims.size() / 2, rims.end());
   const double median_rim_z = rims[rims.size() / 2];
@@ -359,7 +398,12 @@ double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& para
       f2 = residual(x2);
     }
   }
-  return std::max(0.5 * (lo + hi), median_rim_z);
+  // The conic is exact on spheres and on ellipsoids with an axis along the view, but on a
+  // strawberry's steep flanks it is ill-conditioned and can put the ring far too deep. Two
+  // physical bounds hold it: the widest ring lies at or behind the visible rim, and no deeper
+  // than a round cross-section would put it (docs/pipeline.md, "No table").
+  return std::clamp(0.5 * (lo + hi), median_rim_z,
+                    std::max(median_rim_z, round_section_depth(cloud, rim_points, z_min)));
 }
 
 MirrorResult silhouette_mirror_complete(const PointCloud& cloud, const SilhouetteParams& params) {

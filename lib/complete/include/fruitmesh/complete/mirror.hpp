@@ -111,10 +111,15 @@ MirrorResult rim_mirror_complete(const PointCloud& fruit_cloud, double z_plane_m
 /// (rho, z) with rho the distance from the z axis, is fitted over the band nearest the rim by
 /// rho^2 = c0 + c1 z + c2 z^2: an ellipse with axes along rho and z, whose widest point is at
 /// z0 = -c1 / (2 c2). That is exact for a sphere and for an ellipsoid with an axis along the
-/// view, and near the widest ring it is the osculating conic of any smooth profile. The median
-/// z0 over sectors is returned, never shallower than the median rim (each sector's outermost
-/// point). Throws Error when fewer than 3 sectors give a profile that narrows both ways, or
-/// for invalid parameters.
+/// view, and near the widest ring it is the osculating conic of any smooth profile. The
+/// sectors share z0, chosen to minimise their summed residual, which is returned held between
+/// two bounds: never shallower than the median rim (each sector's outermost point; the widest
+/// ring lies at or behind what is seen), never deeper than a round cross-section would put the
+/// long axis (the top plus the rim's half-width across the long axis over sin 70 degrees, the
+/// most a depth camera's grazing loss narrows the rim; a sphere and an ellipsoid whose depth
+/// semi-axis is at most its smaller semi-axis across the view stay within it). Throws
+/// Error when fewer than 3 sectors give a profile that narrows both ways, or for invalid
+/// parameters.
 double silhouette_widest_z(const PointCloud& fruit_cloud, const SilhouetteParams& params = {});
 
 /// Completion of a fruit with nothing under it (hanging on its plant, or a crop with the table
