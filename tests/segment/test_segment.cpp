@@ -112,6 +112,31 @@ TEST(SegmentFruit, ACropPicksTheObjectAtItsCentre) {
   EXPECT_LT(r.fruit_ray_distance_m, 0.0015);
 }
 
+// A crop framing a fruit cuts its neighbours at its edges, never the fruit: a large neighbour
+// cut by the crop's edge, whose part lies on the crop's median ray, is not taken for the fruit
+// when an object lies wholly inside the crop.
+TEST(SegmentFruit, ACropPrefersTheObjectItHoldsWhole) {
+  test::Scene scene;
+  scene.ellipsoids.push_back(test::sphere_on_table(0.012, 0.35, -0.03, 0.0));  // small, whole
+  scene.ellipsoids.push_back(test::sphere_on_table(0.03, 0.35, 0.03, 0.0));    // large, cut
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 16});
+  PointCloud crop;
+  std::vector<int> labels;
+  for (std::size_t i = 0; i < img.cloud.size(); ++i) {
+    const Vec3& p = img.cloud.points[i];
+    if (std::abs(p.x() / p.z() * 0.35) < 0.045 && std::abs(p.y() / p.z() * 0.35) < 0.04) {
+      crop.points.push_back(p);
+      labels.push_back(img.labels[i]);
+    }
+  }
+  // The large sphere's part in the crop outnumbers the small one: by size alone it would win.
+  ASSERT_GT(std::count(labels.begin(), labels.end(), 1),
+            std::count(labels.begin(), labels.end(), 0));
+  const SegmentResult r = segment_fruit(crop);
+  ASSERT_GT(r.fruit_indices.size(), 0u);
+  for (std::size_t i : r.fruit_indices) EXPECT_EQ(labels[i], 0);
+}
+
 TEST(SegmentFruit, ARegionOrAMaskChoosesTheObject) {
   test::Scene scene;
   scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, 0.0, 0.0));

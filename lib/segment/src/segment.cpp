@@ -72,6 +72,32 @@ Vec3 median_viewing_ray(const PointCloud& cloud) {
   return Vec3(median(xs), median(ys), 1.0).normalized();
 }
 
+/// The cloud's extent in the image: its points' x/z and y/z bounds (points in front of the
+/// camera only), with a margin of kBorderShare of each span inside which a point touches the
+/// border. An object cut by a crop's edge has points there; one the user framed has none.
+struct ImageBox {
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  bool touches(const Vec3& p) const {
+    if (!(p.z() > 0)) return false;
+    const double x = p.x() / p.z(), y = p.y() / p.z();
+    return x <= x0 || x >= x1 || y <= y0 || y >= y1;
+  }
+};
+constexpr double kBorderShare = 0.01;  // a pixel or two of a crop some hundred pixels wide
+
+ImageBox image_box(const PointCloud& cloud) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const Vec3& p : cloud.points) {
+    if (!(p.z() > 0)) continue;
+    x0 = std::min(x0, p.x() / p.z());
+    x1 = std::max(x1, p.x() / p.z());
+    y0 = std::min(y0, p.y() / p.z());
+    y1 = std::max(y1, p.y() / p.z());
+  }
+  const double mx = kBorderShare * (x1 - x0), my = kBorderShare * (y1 - y0);
+  return {x0 + mx, x1 - mx, y0 + my, y1 - my};
+}
+
 /// Closest approach of the ray from the camera along unit `ray` to the cluster's points.
 double ray_distance_m(const PointCloud& cloud, const std::vector<std::size_t>& cluster,
                       const Vec3& ray) {
@@ -448,16 +474,29 @@ bool table_surrounds(const PointCloud& cloud, const Scene& scene,
 std::pair<std::size_t, std::vector<std::size_t>> choose_object(const Scene& scene,
                                                                const SegmentParams& params,
                                                                const ObjectChoice& choice,
-                                                               const Vec3& ray) {
+                                                               const Vec3& ray,
+                                                               const ImageBox& box) {
   const auto& clusters = scene.clusters.clusters;
   std::size_t best = clusters.size();
   std::vector<std::size_t> members;
   if (choice.eligible.empty()) {
-    // The largest object the median ray hits (within the clustering tolerance), else the one
-    // it passes nearest.
+    // Objects wholly inside the cloud's image come first: a crop framing a fruit cuts its
+    // neighbours at its edges, never the fruit. Among them (or all, when every object touches
+    // the border) the largest the median ray hits (within the clustering tolerance), else the
+    // one it passes nearest.
+    std::vector<bool> inside(clusters.size(), false);
+    bool any_inside = false;
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      if (clusters[c].size() < params.min_fruit_points) continue;
+      inside[c] = std::none_of(clusters[c].begin(), clusters[c].end(), [&](std::size_t row) {
+        return box.touches(scene.kept_cloud.points[row]);
+      });
+      any_inside = any_inside || inside[c];
+    }
     double best_distance = std::numeric_limits<double>::infinity();
     for (std::size_t c = 0; c < clusters.size(); ++c) {
       if (clusters[c].size() < params.min_fruit_points) continue;
+      if (any_inside && !inside[c]) continue;
       const double d = ray_distance_m(scene.kept_cloud, clusters[c], ray);
       const bool hit = d <= params.clusters.tolerance_m;
       const bool best_hit = best_distance <= params.clusters.tolerance_m;
@@ -505,14 +544,15 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
                 " points of a " + std::to_string(cloud.size()) + "-point cloud");
   }
   const Vec3 ray = median_viewing_ray(cloud);
+  const ImageBox box = image_box(cloud);
   Scene scene =
       params.support == Support::kAuto ? auto_scene(cloud, params) : segment_scene(cloud, params);
-  auto [best, members] = choose_object(scene, params, choice, ray);
+  auto [best, members] = choose_object(scene, params, choice, ray, box);
   if (params.support == Support::kAuto && scene.shared.on_table &&
       !table_surrounds(cloud, scene, members)) {
     // The plane was found on the fruit itself, not under it.
     scene = segment_scene(cloud, with_support(params, Support::kNone));
-    std::tie(best, members) = choose_object(scene, params, choice, ray);
+    std::tie(best, members) = choose_object(scene, params, choice, ray, box);
   }
   SegmentResult result = extract_object(cloud, scene, params, best, members);
   result.fruit_ray_distance_m = ray_distance_m(scene.kept_cloud, members, ray);
