@@ -9,7 +9,7 @@ set -euo pipefail
 packages=(cmake g++ make ccache libcgal-dev libopenmesh-dev libeigen3-dev libembree-dev
   libopencv-dev libpng-dev libjpeg-dev libtet1.5-dev libtbb-dev libgtest-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libnanoflann-dev libgmp-dev libmpfr-dev python3 chromium
-  pybind11-dev python3-dev python3-pytest python3-numpy)
+  pybind11-dev python3-dev python3-pytest python3-numpy clang-format)
 for arg in "$@"; do
   case "$arg" in
     --fuzz) packages+=(clang libclang-rt-14-dev) ;;

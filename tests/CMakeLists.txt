@@ -65,3 +65,17 @@ fruitmesh_add_test(test_grade
 
 # The installed CMake package, used by examples/downstream (docs/architecture.md).
 add_subdirectory(package)
+
+# Every C++ source formatted by the repository's .clang-format (docs/testing.md): clang-format
+# 14 in dry-run mode fails on the first file it would change. scripts/install-deps.sh installs
+# it, so the test is always there.
+find_program(FRUITMESH_CLANG_FORMAT NAMES clang-format-14 clang-format REQUIRED)
+file(GLOB_RECURSE FRUITMESH_FORMATTED_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/lib/*.cpp ${PROJECT_SOURCE_DIR}/lib/*.hpp
+  ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/apps/*.hpp
+  ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
+  ${PROJECT_SOURCE_DIR}/python/*.cpp ${PROJECT_SOURCE_DIR}/python/*.hpp
+  ${PROJECT_SOURCE_DIR}/bench/*.cpp ${PROJECT_SOURCE_DIR}/examples/*.cpp)
+add_test(NAME format.clang_format
+  COMMAND ${FRUITMESH_CLANG_FORMAT} --dry-run --Werror ${FRUITMESH_FORMATTED_SOURCES}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
