@@ -93,8 +93,20 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
     Stopwatch clock;
     Json row;
     row["method"] = volume_method_name(method);
+    std::optional<EstimateResult> estimated;
     try {
-      const EstimateResult result = estimate_fruit(cloud, params);
+      estimated = estimate_fruit(cloud, params);
+    } catch (const Error& e) {
+      row["status"] = "error";
+      row["error"] = e.what();
+      if (!o.json) {
+        std::printf("%-18s %11s %9s %10s %9s %9.1f  %s\n", volume_method_name(method), "-", "-",
+                    "no", "-", clock.elapsed_ms(), e.what());
+      }
+    }
+    if (estimated) {
+      // A mesh that cannot be written is the command's error, not the strategy's.
+      const EstimateResult& result = *estimated;
       const double ms = clock.elapsed_ms();
       const double volume = result.features.volume_cm3;
       const std::optional<double> rel =
@@ -112,13 +124,6 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
         if (rel) std::snprintf(rel_text, sizeof rel_text, "%.2f%%", *rel * 100);
         std::printf("%-18s %11.3f %9s %10s %9zu %9.1f\n", volume_method_name(method), volume,
                     rel_text, yes_no(result.watertight), result.mesh_camera.num_vertices(), ms);
-      }
-    } catch (const Error& e) {
-      row["status"] = "error";
-      row["error"] = e.what();
-      if (!o.json) {
-        std::printf("%-18s %11s %9s %10s %9s %9.1f  %s\n", volume_method_name(method), "-", "-",
-                    "no", "-", clock.elapsed_ms(), e.what());
       }
     }
     rows.push_back(row);

@@ -85,6 +85,7 @@ LoadedInput load_input(const EstimateOptions& o) {
     in.cloud = read_cloud(o.input).cloud;
   } else {
     if (o.intrinsics.empty()) throw Error(o.input + ": a depth PNG needs --intrinsics FILE");
+    if (o.label && o.mask.empty()) throw Error("--label goes with --mask");
     DepthImage depth = read_depth_image(o.input, o.intrinsics);
     const int width = depth.intrinsics.width, height = depth.intrinsics.height;
     if (o.all && o.units == "m") {

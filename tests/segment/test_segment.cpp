@@ -137,6 +137,26 @@ TEST(SegmentFruit, ACropPrefersTheObjectItHoldsWhole) {
   for (std::size_t i : r.fruit_indices) EXPECT_EQ(labels[i], 0);
 }
 
+// With nothing under it the cloud may be the fruit alone, at every side of its own image: a
+// small object in front of it (a leaf) is not preferred for lying inside.
+TEST(SegmentFruit, WithNoTableTheFruitAtEverySideIsStillTheFruit) {
+  test::Scene scene;
+  scene.table.reset();
+  test::Ellipsoid fruit, leaf;
+  fruit.centre = Vec3(0, 0, 0.35);
+  fruit.semi_m = Vec3::Constant(0.02);
+  leaf.centre = Vec3(0.006, 0.0, 0.31);  // 16 mm in front of the fruit's face, apart from it
+  leaf.semi_m = Vec3(0.005, 0.005, 0.002);
+  scene.ellipsoids = {fruit, leaf};
+  const test::Rendered img = test::render(scene, {}, {kSr300NoiseAt045_m, 17});
+  ASSERT_GT(std::count(img.labels.begin(), img.labels.end(), 1), 50);  // the leaf is an object
+  SegmentParams none;
+  none.support = Support::kNone;
+  const SegmentResult r = segment_fruit(img.cloud, none);
+  ASSERT_GT(r.fruit_indices.size(), 0u);
+  for (std::size_t i : r.fruit_indices) EXPECT_EQ(img.labels[i], 0);
+}
+
 TEST(SegmentFruit, ARegionOrAMaskChoosesTheObject) {
   test::Scene scene;
   scene.ellipsoids.push_back(test::sphere_on_table(0.015, 0.35, 0.0, 0.0));

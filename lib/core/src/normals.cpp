@@ -201,7 +201,9 @@ std::vector<Vec3> outward_normals(const std::vector<Vec3>& points, std::size_t k
   for (std::size_t i = 0; i < n; ++i) {
     const LocalPlane plane = fit_local_plane(points, lists, i, k);
     const Vec3 away = (points[i] - centroid).normalized();
-    normals[i] = plane.planar ? plane.normal : (away.allFinite() ? away : Vec3::UnitZ());
+    normals[i] = plane.planar                                   ? plane.normal
+                 : away.allFinite() && away.squaredNorm() > 0.5 ? away
+                                                                : Vec3::UnitZ();
   }
   // The k-nearest graph made symmetric: j is i's neighbour when either lists the other.
   std::vector<std::vector<std::size_t>> adjacent(n);

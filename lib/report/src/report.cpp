@@ -379,8 +379,9 @@ std::string compare_page(const nlohmann::json& j, const std::string& name,
     b << "<p class=\"note\">Each mesh in the camera frame turned " << RenderParams().tilt_deg
       << " degrees about its x axis, shaded by how its faces meet the eye (dark: the inside of "
          "an open mesh)"
-      << (manifest ? std::string("; the meshes of sample ") + escape(j.value("mesh_sample", ""))
-                   : std::string())
+      << (manifest && j.contains("mesh_sample") && j["mesh_sample"].is_string()
+              ? "; the meshes of sample " + escape(j["mesh_sample"].get<std::string>())
+              : std::string())
       << ".</p>";
   }
   b << table_html("strategies", "Strategy", header, rows, fields, renders);

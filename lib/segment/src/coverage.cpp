@@ -58,9 +58,11 @@ Coverage view_coverage(const std::vector<Vec3>& points, const Vec3& viewpoint,
   const int n = params.grid;
   std::vector<std::vector<double>> cells(static_cast<std::size_t>(n) * n);
   for (std::size_t i = 0; i < depth.size(); ++i) {
-    const int u = static_cast<int>(std::floor((a[i] - a0) / (a1 - a0) * n));
-    const int v = static_cast<int>(std::floor((b[i] - b0) / (b1 - b0) * n));
-    if (u < 0 || u >= n || v < 0 || v >= n) continue;  // beyond the percentiles
+    // Beyond the percentiles (tested before the cast: a far point's cell number may not fit
+    // an int).
+    const double fu = (a[i] - a0) / (a1 - a0) * n, fv = (b[i] - b0) / (b1 - b0) * n;
+    if (!(fu >= 0 && fu < n && fv >= 0 && fv < n)) continue;
+    const int u = static_cast<int>(fu), v = static_cast<int>(fv);
     cells[static_cast<std::size_t>(v) * n + u].push_back(depth[i]);
   }
   const double gap = params.gap_of_thickness * thickness;

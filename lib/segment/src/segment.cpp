@@ -77,12 +77,14 @@ Vec3 median_viewing_ray(const PointCloud& cloud) {
 /// border. An object cut by a crop's edge has points there; one the user framed has none.
 struct ImageBox {
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
-  bool touches(const Vec3& p) const {
-    if (!(p.z() > 0)) return false;
+  /// The sides of the box (bits: left, right, top, bottom) that p lies at.
+  unsigned sides(const Vec3& p) const {
+    if (!(p.z() > 0)) return 0;
     const double x = p.x() / p.z(), y = p.y() / p.z();
-    return x <= x0 || x >= x1 || y <= y0 || y >= y1;
+    return (x <= x0 ? 1u : 0u) | (x >= x1 ? 2u : 0u) | (y <= y0 ? 4u : 0u) | (y >= y1 ? 8u : 0u);
   }
 };
+constexpr unsigned kAllSides = 15;
 constexpr double kBorderShare = 0.01;  // a pixel or two of a crop some hundred pixels wide
 
 ImageBox image_box(const PointCloud& cloud) {
@@ -480,17 +482,18 @@ std::pair<std::size_t, std::vector<std::size_t>> choose_object(const Scene& scen
   std::size_t best = clusters.size();
   std::vector<std::size_t> members;
   if (choice.eligible.empty()) {
-    // Objects wholly inside the cloud's image come first: a crop framing a fruit cuts its
-    // neighbours at its edges, never the fruit. Among them (or all, when every object touches
-    // the border) the largest the median ray hits (within the clustering tolerance), else the
-    // one it passes nearest.
+    // On a table, objects wholly inside the cloud's image come first: a crop framing a fruit
+    // cuts its neighbours at its edges, never the fruit. An object at all four sides is the
+    // image itself, not cut; with no table the cloud may be the fruit alone, at every side.
+    // Among them (or all, when every object is cut) the largest the median ray hits (within
+    // the clustering tolerance), else the one it passes nearest.
     std::vector<bool> inside(clusters.size(), false);
     bool any_inside = false;
     for (std::size_t c = 0; c < clusters.size(); ++c) {
       if (clusters[c].size() < params.min_fruit_points) continue;
-      inside[c] = std::none_of(clusters[c].begin(), clusters[c].end(), [&](std::size_t row) {
-        return box.touches(scene.kept_cloud.points[row]);
-      });
+      unsigned sides = 0;
+      for (std::size_t row : clusters[c]) sides |= box.sides(scene.kept_cloud.points[row]);
+      inside[c] = !scene.shared.on_table || sides == 0 || sides == kAllSides;
       any_inside = any_inside || inside[c];
     }
     double best_distance = std::numeric_limits<double>::infinity();

@@ -108,7 +108,10 @@ struct SegmentResult {
 /// (or, by params.support, with no plane: then every point is above it).
 /// Without a choice the fruit is, of the clusters of at least min_fruit_points points, the
 /// largest that the cloud's median viewing ray passes within the clustering tolerance of (the
-/// object the camera or the crop was pointed at), or the nearest to that ray when it hits none.
+/// object the camera or the crop was pointed at), or the nearest to that ray when it hits none;
+/// on a table, among the clusters the cloud holds whole first (none of their points within 1%
+/// of the cloud's image extent of one to three of its sides: a crop's edge cuts neighbours,
+/// not the fruit), among all when every cluster is cut.
 /// The median viewing ray is the per-axis median of the points' directions x/z and y/z: a crop
 /// centred on a fruit has it there, however the crop sits in the image. With a choice, the
 /// largest object by its eligible points (ObjectChoice). Throws Error (one line) when no plane
