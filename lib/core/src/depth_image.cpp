@@ -114,30 +114,33 @@ DepthImage read_depth_image(const std::filesystem::path& png, const std::filesys
   return decode_depth_png(file.bytes(), intrinsics, png.string());
 }
 
+PixelRays::PixelRays(const Intrinsics& intrinsics)
+    : intrinsics_(intrinsics), distorted_(intrinsics.distorted()) {
+  // The pinhole rays' x/z and y/z per column and row, once: a frame has a million pixels.
+  x_.resize(static_cast<std::size_t>(std::max(0, intrinsics.width)));
+  y_.resize(static_cast<std::size_t>(std::max(0, intrinsics.height)));
+  for (std::size_t u = 0; u < x_.size(); ++u) {
+    x_[u] = (static_cast<double>(u) - intrinsics.cx) / intrinsics.fx;
+  }
+  for (std::size_t v = 0; v < y_.size(); ++v) {
+    y_[v] = (static_cast<double>(v) - intrinsics.cy) / intrinsics.fy;
+  }
+}
+
 DepthCloud depth_to_cloud_with_pixels(const DepthImage& depth) {
   const Intrinsics& in = depth.intrinsics;
-  const bool distorted = in.distorted();
+  const PixelRays rays(in);
   DepthCloud out;
   const auto valid = static_cast<std::size_t>(
       depth.pixels.size() - std::count(depth.pixels.begin(), depth.pixels.end(), 0));
   out.cloud.points.reserve(valid);
   out.pixels.reserve(valid);
-  // The pinhole rays' x/z and y/z per column and row, once: a frame has a million pixels.
-  std::vector<double> x_over_z(in.width), y_over_z(in.height);
-  for (int u = 0; u < in.width; ++u) x_over_z[u] = (u - in.cx) / in.fx;
-  for (int v = 0; v < in.height; ++v) y_over_z[v] = (v - in.cy) / in.fy;
   for (int v = 0; v < in.height; ++v) {
     for (int u = 0; u < in.width; ++u) {
       const std::size_t pixel = static_cast<std::size_t>(v) * in.width + u;
       const std::uint16_t value = depth.pixels[pixel];
       if (value == 0) continue;
-      const double z = value * in.metres_per_unit;
-      if (distorted) {
-        const Eigen::Vector2d ray = undistort_normalized(in, {x_over_z[u], y_over_z[v]});
-        out.cloud.points.emplace_back(ray.x() * z, ray.y() * z, z);
-      } else {
-        out.cloud.points.emplace_back(x_over_z[u] * z, y_over_z[v] * z, z);
-      }
+      out.cloud.points.push_back(PixelRays::at_depth(rays.ray(u, v), value * in.metres_per_unit));
       out.pixels.push_back(static_cast<std::uint32_t>(pixel));
     }
   }

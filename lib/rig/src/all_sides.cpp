@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <set>
 #include <string>
 
 #include "fruitmesh/core/cloud_io.hpp"
@@ -50,7 +49,7 @@ PointCloud sample_all_sides(const Mesh& mesh, std::size_t count, double sigma_m,
 
 ScanResult write_all_sides(const std::vector<DatasetFruit>& fruits,
                            const std::filesystem::path& out, const AllSidesParams& params) {
-  if (fruits.empty()) throw Error("scan: no fruit to scan");
+  check_fruits(fruits);
   if (params.points == 0) throw Error("scan: --all-sides needs at least one point");
   if (!(params.sigma_m >= 0 && std::isfinite(params.sigma_m))) {
     throw Error("scan: the all-sides noise must be a sigma >= 0");
@@ -58,13 +57,8 @@ ScanResult write_all_sides(const std::vector<DatasetFruit>& fruits,
   if (!(params.distance_m > 0 && std::isfinite(params.distance_m))) {
     throw Error("scan: the all-sides distance must be positive");
   }
-  std::set<std::string> ids;
   std::vector<MassProperties> mass;
   for (const DatasetFruit& fruit : fruits) {
-    if (!fruit.model) throw Error(fruit.source + ": no model");
-    if (!ids.insert(fruit.fruit_id).second) {
-      throw Error(fruit.source + ": fruit id '" + fruit.fruit_id + "' is used twice");
-    }
     try {
       mass.push_back(mass_properties(fruit.model->mesh));
     } catch (const Error& e) {

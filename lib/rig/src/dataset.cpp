@@ -118,6 +118,28 @@ bool usable_as_file_name(const std::string& id) {
   });
 }
 
+}  // namespace
+
+void check_fruits(const std::vector<DatasetFruit>& fruits) {
+  if (fruits.empty()) throw Error("scan: no fruit to scan");
+  std::set<std::string> ids;
+  for (const DatasetFruit& fruit : fruits) {
+    if (!usable_as_file_name(fruit.fruit_id)) {
+      throw Error(fruit.source + ": fruit id '" + fruit.fruit_id +
+                  "' must be 1-100 letters, digits, '_' or '-'");
+    }
+    if (!ids.insert(fruit.fruit_id).second) {
+      throw Error(fruit.source + ": fruit id '" + fruit.fruit_id + "' is used twice");
+    }
+    if (!fruit.model) throw Error(fruit.source + ": no model");
+    if (!(fruit.density_g_cm3 > 0.0 && std::isfinite(fruit.density_g_cm3))) {
+      throw Error(fruit.source + ": density must be a positive number of g/cm^3");
+    }
+  }
+}
+
+namespace {
+
 void check_params(const ScanParams& p) {
   if (p.heights_m.empty() || p.rolls_deg.empty()) {
     throw Error("scan: needs at least one camera height and one roll");
@@ -199,21 +221,9 @@ auto for_fruit(const DatasetFruit& fruit, F&& f) {
 
 std::vector<FruitFacts> fruit_facts(const std::vector<DatasetFruit>& fruits,
                                     const ScanParams& params) {
-  if (fruits.empty()) throw Error("scan: no fruit to scan");
-  std::set<std::string> ids;
+  check_fruits(fruits);
   std::vector<FruitFacts> facts;
   for (const DatasetFruit& fruit : fruits) {
-    if (!usable_as_file_name(fruit.fruit_id)) {
-      throw Error(fruit.source + ": fruit id '" + fruit.fruit_id +
-                  "' must be 1-100 letters, digits, '_' or '-'");
-    }
-    if (!ids.insert(fruit.fruit_id).second) {
-      throw Error(fruit.source + ": fruit id '" + fruit.fruit_id + "' is used twice");
-    }
-    if (!fruit.model) throw Error(fruit.source + ": no model");
-    if (!(fruit.density_g_cm3 > 0.0 && std::isfinite(fruit.density_g_cm3))) {
-      throw Error(fruit.source + ": density must be a positive number of g/cm^3");
-    }
     FruitFacts f;
     f.mass = for_fruit(fruit, [&] { return mass_properties(fruit.model->mesh); });
     f.pose = for_fruit(fruit, [&] { return lying_pose(fruit.model->mesh, params.lying); });

@@ -472,12 +472,13 @@ bool table_surrounds(const PointCloud& cloud, const Scene& scene,
                        [](std::size_t n) { return n >= kTableSidePoints; }) >= 2;
 }
 
-/// The object `choice` (or the median viewing ray) picks in `scene`: its cluster and members.
-std::pair<std::size_t, std::vector<std::size_t>> choose_object(const Scene& scene,
+/// The object `choice` (or the median viewing ray) picks in `scene` of the input `cloud`: its
+/// cluster and members.
+std::pair<std::size_t, std::vector<std::size_t>> choose_object(const PointCloud& cloud,
+                                                               const Scene& scene,
                                                                const SegmentParams& params,
                                                                const ObjectChoice& choice,
-                                                               const Vec3& ray,
-                                                               const ImageBox& box) {
+                                                               const Vec3& ray) {
   const auto& clusters = scene.clusters.clusters;
   std::size_t best = clusters.size();
   std::vector<std::size_t> members;
@@ -487,14 +488,17 @@ std::pair<std::size_t, std::vector<std::size_t>> choose_object(const Scene& scen
     // image itself, not cut; with no table the cloud may be the fruit alone, at every side.
     // Among them (or all, when every object is cut) the largest the median ray hits (within
     // the clustering tolerance), else the one it passes nearest.
-    std::vector<bool> inside(clusters.size(), false);
-    bool any_inside = false;
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      if (clusters[c].size() < params.min_fruit_points) continue;
-      unsigned sides = 0;
-      for (std::size_t row : clusters[c]) sides |= box.sides(scene.kept_cloud.points[row]);
-      inside[c] = !scene.shared.on_table || sides == 0 || sides == kAllSides;
-      any_inside = any_inside || inside[c];
+    std::vector<bool> inside(clusters.size(), !scene.shared.on_table);
+    bool any_inside = !scene.shared.on_table;
+    if (scene.shared.on_table) {
+      const ImageBox box = image_box(cloud);
+      for (std::size_t c = 0; c < clusters.size(); ++c) {
+        if (clusters[c].size() < params.min_fruit_points) continue;
+        unsigned sides = 0;
+        for (std::size_t row : clusters[c]) sides |= box.sides(scene.kept_cloud.points[row]);
+        inside[c] = sides == 0 || sides == kAllSides;
+        any_inside = any_inside || inside[c];
+      }
     }
     double best_distance = std::numeric_limits<double>::infinity();
     for (std::size_t c = 0; c < clusters.size(); ++c) {
@@ -547,15 +551,14 @@ SegmentResult segment_fruit(const PointCloud& cloud, const SegmentParams& params
                 " points of a " + std::to_string(cloud.size()) + "-point cloud");
   }
   const Vec3 ray = median_viewing_ray(cloud);
-  const ImageBox box = image_box(cloud);
   Scene scene =
       params.support == Support::kAuto ? auto_scene(cloud, params) : segment_scene(cloud, params);
-  auto [best, members] = choose_object(scene, params, choice, ray, box);
+  auto [best, members] = choose_object(cloud, scene, params, choice, ray);
   if (params.support == Support::kAuto && scene.shared.on_table &&
       !table_surrounds(cloud, scene, members)) {
     // The plane was found on the fruit itself, not under it.
     scene = segment_scene(cloud, with_support(params, Support::kNone));
-    std::tie(best, members) = choose_object(scene, params, choice, ray, box);
+    std::tie(best, members) = choose_object(cloud, scene, params, choice, ray);
   }
   SegmentResult result = extract_object(cloud, scene, params, best, members);
   result.fruit_ray_distance_m = ray_distance_m(scene.kept_cloud, members, ray);
@@ -583,43 +586,6 @@ std::vector<SegmentResult> objects_of(const PointCloud& cloud, const Scene& scen
 /// as even as the image itself, on which the table is fitted and its band measured.
 constexpr int kFrameStride = 4;
 
-/// Per pixel, the back-projection of depth.intrinsics: the normalised ray (x/z, y/z),
-/// undistorted where the lens is, for a pixel at a time.
-class PixelRays {
- public:
-  explicit PixelRays(const Intrinsics& in) : in_(in), distorted_(in.distorted()) {
-    x_.resize(in.width);
-    y_.resize(in.height);
-    for (int u = 0; u < in.width; ++u) x_[u] = (u - in.cx) / in.fx;
-    for (int v = 0; v < in.height; ++v) y_[v] = (v - in.cy) / in.fy;
-  }
-  Eigen::Vector2d ray(int u, int v) const {
-    return distorted_ ? undistort_normalized(in_, {x_[u], y_[v]}) : Eigen::Vector2d(x_[u], y_[v]);
-  }
-  Vec3 point(int u, int v, double z) const {
-    const Eigen::Vector2d r = ray(u, v);
-    return {r.x() * z, r.y() * z, z};
-  }
-  /// Per column, n_x x/z and per row, n_y y/z + n_z, for an undistorted lens: the signed
-  /// distance of pixel (u, v) at depth z to the plane (n, d) is then z (col[u] + row[v]) + d.
-  bool distorted() const { return distorted_; }
-  std::vector<double> column_terms(const Vec3& n) const {
-    std::vector<double> out(x_.size());
-    for (std::size_t u = 0; u < x_.size(); ++u) out[u] = n.x() * x_[u];
-    return out;
-  }
-  std::vector<double> row_terms(const Vec3& n) const {
-    std::vector<double> out(y_.size());
-    for (std::size_t v = 0; v < y_.size(); ++v) out[v] = n.y() * y_[v] + n.z();
-    return out;
-  }
-
- private:
-  const Intrinsics& in_;
-  bool distorted_;
-  std::vector<double> x_, y_;
-};
-
 }  // namespace
 
 std::vector<SegmentResult> segment_objects(const PointCloud& cloud, const SegmentParams& params) {
@@ -632,8 +598,15 @@ FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams&
                                    const ColorImage* color, const std::string& color_name) {
   const Intrinsics& in = depth.intrinsics;
   FrameObjects out;
-  out.frame_points = static_cast<std::size_t>(
-      depth.pixels.size() - std::count(depth.pixels.begin(), depth.pixels.end(), 0));
+  // One pass over the pixels: how many have depth, and the depth values' range (for the band's
+  // table below).
+  std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max(), highest = 0;
+  for (const std::uint16_t value : depth.pixels) {
+    if (value == 0) continue;
+    ++out.frame_points;
+    lowest = std::min(lowest, value);
+    highest = std::max(highest, value);
+  }
   const auto whole_frame = [&](const SegmentParams& p) {
     out.cloud = depth_to_cloud_with_pixels(depth);
     if (color) attach_colors(out.cloud, *color, in.width, in.height, color_name);
@@ -651,7 +624,7 @@ FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams&
   for (int v = 0; v < in.height; v += kFrameStride) {
     for (int u = 0; u < in.width; u += kFrameStride) {
       if (const std::uint16_t value = value_at(u, v)) {
-        grid.points.push_back(rays.point(u, v, value * in.metres_per_unit));
+        grid.points.push_back(PixelRays::at_depth(rays.ray(u, v), value * in.metres_per_unit));
       }
     }
   }
@@ -664,12 +637,6 @@ FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams&
   }
   const TableBand band(grid, plane, params);
   // The band at every depth value the frame holds, once: a frame has a million pixels.
-  std::uint16_t lowest = std::numeric_limits<std::uint16_t>::max(), highest = 0;
-  for (const std::uint16_t value : depth.pixels) {
-    if (value == 0) continue;
-    lowest = std::min(lowest, value);
-    highest = std::max(highest, value);
-  }
   std::vector<double> margin(static_cast<std::size_t>(highest - lowest) + 1);
   for (std::size_t k = 0; k < margin.size(); ++k) {
     margin[k] = band.margin_at_depth_m((lowest + static_cast<double>(k)) * in.metres_per_unit);
@@ -682,19 +649,21 @@ FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams&
   std::vector<std::size_t> grid_row;  // per grid point, its row in out.cloud
   grid_row.reserve(grid.size());
   PointCloud& cloud = out.cloud.cloud;
+  // The signed distance of pixel (u, v) at depth z is z n . (x/z, y/z, 1) + d; for an
+  // undistorted lens n . (x/z, y/z, 1) is a column's term plus a row's.
   const Vec3& n = plane.plane.normal;
-  const std::vector<double> column = rays.column_terms(n), row = rays.row_terms(n);
+  std::vector<double> column(rays.x_over_z().size()), row(rays.y_over_z().size());
+  for (std::size_t u = 0; u < column.size(); ++u) column[u] = n.x() * rays.x_over_z()[u];
+  for (std::size_t v = 0; v < row.size(); ++v) row[v] = n.y() * rays.y_over_z()[v] + n.z();
   for (int v = 0; v < in.height; ++v) {
     const bool grid_row_v = v % kFrameStride == 0;
     for (int u = 0; u < in.width; ++u) {
       const std::uint16_t value = value_at(u, v);
       if (value == 0) continue;
       const double z = value * in.metres_per_unit;
-      double facing = column[u] + row[v];  // n . (x/z, y/z, 1)
-      if (rays.distorted()) {
-        const Eigen::Vector2d r = rays.ray(u, v);
-        facing = n.x() * r.x() + n.y() * r.y() + n.z();
-      }
+      const Eigen::Vector2d r = rays.ray(u, v);  // undistorted once, for the test and the point
+      const double facing =
+          rays.distorted() ? n.x() * r.x() + n.y() * r.y() + n.z() : column[u] + row[v];
       const double distance = z * facing + plane.plane.d_m;
       const double m = margin[value - lowest];
       const bool on_grid = grid_row_v && u % kFrameStride == 0;
@@ -702,7 +671,7 @@ FrameObjects segment_frame_objects(const DepthImage& depth, const SegmentParams&
       if (!on_grid && std::abs(distance) <= m) continue;
       if (on_grid) grid_row.push_back(cloud.size());
       if (distance > m) cut.above.push_back(cloud.size());
-      cloud.points.push_back(rays.point(u, v, z));
+      cloud.points.push_back(PixelRays::at_depth(r, z));
       out.cloud.pixels.push_back(static_cast<std::uint32_t>(v * in.width + u));
     }
   }

@@ -26,6 +26,32 @@ DepthImage decode_depth_png(std::string_view png_bytes, const Intrinsics& intrin
                             const std::string& name);
 DepthImage read_depth_image(const std::filesystem::path& png, const std::filesystem::path& json);
 
+/// The rays of an image's pixels as normalised coordinates (x/z, y/z), the pixel centre at
+/// integer coordinates as OpenCV and RealSense do, undistorted where the lens is
+/// (undistort_normalized): one back-projection for every caller.
+class PixelRays {
+ public:
+  explicit PixelRays(const Intrinsics& intrinsics);
+  bool distorted() const { return distorted_; }
+  /// The ideal pinhole's x/z of each column and y/z of each row (the lens aside).
+  const std::vector<double>& x_over_z() const { return x_; }
+  const std::vector<double>& y_over_z() const { return y_; }
+  /// The ray of pixel (u, v), undistorted.
+  Eigen::Vector2d ray(int u, int v) const {
+    return distorted_ ? undistort_normalized(intrinsics_, {x_[u], y_[v]})
+                      : Eigen::Vector2d(x_[u], y_[v]);
+  }
+  /// The point on `ray` at depth z.
+  static Vec3 at_depth(const Eigen::Vector2d& ray, double z) {
+    return {ray.x() * z, ray.y() * z, z};
+  }
+
+ private:
+  Intrinsics intrinsics_;
+  bool distorted_;
+  std::vector<double> x_, y_;
+};
+
 /// A depth image's points with the pixel each came from.
 struct DepthCloud {
   PointCloud cloud;                   ///< camera frame (x right, y down, z forward), metres

@@ -172,6 +172,10 @@ struct ScanResult {
 ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesystem::path& out,
                       const ScanParams& params = {});
 
+/// Error (one line, naming the fruit's source) unless there is a fruit, and each has a model,
+/// a positive density and an id usable as a file name that no other fruit has.
+void check_fruits(const std::vector<DatasetFruit>& fruits);
+
 /// The manifest.csv text of these views (docs/cli.md's columns: file, mass_g, then volume_cm3,
 /// fruit_id, height_m, roll_deg; then `maturity` when any view has one, and `light` when any
 /// view has one).
