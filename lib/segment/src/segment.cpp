@@ -160,13 +160,22 @@ class TableBand {
       const Vec3& p = cloud.points[plane.inliers[k]];
       zr.emplace_back(p.z(), plane_.signed_distance_m(p));
     }
-    std::sort(zr.begin(), zr.end());
-    z_ref_ = zr[zr.size() / 2].first;  // sorted: the upper median
+    constexpr std::size_t kDepthBins = 8, kMinBinPoints = 200;
+    const std::size_t per_bin = zr.size() / kDepthBins;
+    // Only ranks are read, never a full order: the bins' bounds, their middles, the median and
+    // the tenths, each put in place by selection (the same elements a sort would put there).
+    std::vector<std::size_t> ranks = {zr.size() / 10, zr.size() / 2,
+                                      zr.size() - 1 - zr.size() / 10};
+    for (std::size_t b = 0; b < kDepthBins; ++b) {
+      ranks.push_back(b * per_bin);
+      ranks.push_back(b * per_bin + per_bin / 2);
+    }
+    ranks.push_back(kDepthBins * per_bin);
+    select_ranks(zr, ranks);
+    z_ref_ = zr[zr.size() / 2].first;  // the upper median
     sigma_ref_ = robust_sigma(zr, 0, zr.size());
     constexpr double kMinDepthSpan = 0.1;  // log units: the nearest and farthest tenth of the
                                            // inliers 10% apart in depth
-    constexpr std::size_t kDepthBins = 8, kMinBinPoints = 200;
-    const std::size_t per_bin = zr.size() / kDepthBins;
     const double span =
         std::log(zr[zr.size() - 1 - zr.size() / 10].first / zr[zr.size() / 10].first);
     if (per_bin < kMinBinPoints || !(span >= kMinDepthSpan) || !(zr.front().first > 0)) return;
@@ -199,6 +208,20 @@ class TableBand {
  private:
   double growth(double z) const {
     return exponent_ == 0.0 || !(z > 0) ? 1.0 : std::pow(z / z_ref_, exponent_);
+  }
+  /// Reorders zr so that each rank in `ranks` (< zr.size()) holds the element a sort would put
+  /// there, with every element before it no greater and every one after it no smaller.
+  static void select_ranks(std::vector<std::pair<double, double>>& zr,
+                           std::vector<std::size_t> ranks) {
+    std::sort(ranks.begin(), ranks.end());
+    ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+    auto first = zr.begin();
+    for (std::size_t rank : ranks) {
+      if (rank >= zr.size()) break;
+      const auto nth = zr.begin() + static_cast<std::ptrdiff_t>(rank);
+      std::nth_element(first, nth, zr.end());
+      first = nth + 1;
+    }
   }
   /// The robust sigma of the residuals of zr[begin, end).
   static double robust_sigma(const std::vector<std::pair<double, double>>& zr, std::size_t begin,
