@@ -35,6 +35,7 @@ fruitmesh_add_test(test_complete
   LIBS fruitmesh::complete)
 fruitmesh_add_test(test_cli
   SOURCES cli/test_cli.cpp cli/test_grade_cli.cpp cli/test_scale_cli.cpp cli/test_report_cli.cpp
+    cli/test_fault_cli.cpp
   LIBS fruitmesh::core)
 add_dependencies(test_cli fruitmesh)
 fruitmesh_add_test(test_report

@@ -52,8 +52,10 @@ int main(int argc, char** argv) {
     std::cerr << "fruitmesh: error: " << one_line(e.what()) << "\n";
     return 2;
   } catch (const std::bad_alloc&) {
-    std::cerr << "fruitmesh: internal error: out of memory\n";
-    return 1;
+    // An input too large for the memory the process may use is the input's fault, not ours.
+    std::cerr << "fruitmesh: error: out of memory: the input needs more than this process may "
+                 "allocate (ulimit -v, a cgroup's memory.max)\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "fruitmesh: internal error: " << one_line(e.what()) << "\n";
     return 1;
