@@ -1,2 +1,3 @@
+add_subdirectory(process_memory)
 add_subdirectory(fruitmesh)
 add_subdirectory(make_reference_meshes)

@@ -8,7 +8,7 @@ fruitmesh_set_warnings(bench_rig)
 
 add_executable(bench_pipeline bench_pipeline.cpp)
 target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # analytic scan
-target_link_libraries(bench_pipeline PRIVATE fruitmesh::pipeline benchmark::benchmark)
+target_link_libraries(bench_pipeline PRIVATE fruitmesh::pipeline fruitmesh_process_memory benchmark::benchmark)
 fruitmesh_set_warnings(bench_pipeline)
 
 add_executable(bench_volume bench_volume.cpp)
@@ -18,7 +18,7 @@ target_compile_definitions(bench_volume PRIVATE
 fruitmesh_set_warnings(bench_volume)
 
 add_executable(bench_register bench_register.cpp)
-target_link_libraries(bench_register PRIVATE fruitmesh::register fruitmesh::rig benchmark::benchmark)
+target_link_libraries(bench_register PRIVATE fruitmesh::register fruitmesh::rig fruitmesh_process_memory benchmark::benchmark)
 target_compile_definitions(bench_register PRIVATE
   FRUITMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 fruitmesh_set_warnings(bench_register)

@@ -18,9 +18,9 @@
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/normals.hpp"
-#include "fruitmesh/core/process.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
 #include "pipeline/analytic_scan.hpp"
+#include "process_memory.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -215,7 +215,7 @@ BENCHMARK(BM_LoadAndEstimate)->Unit(benchmark::kMillisecond);
 }  // namespace fruitmesh
 
 int main(int argc, char** argv) {
-  fruitmesh::keep_freed_memory();  // as the command line does
+  fruitmesh::set_process_memory_policy();  // as the command line does
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   const char* env = std::getenv("FRUITMESH_BENCH_CLOUD");

@@ -16,10 +16,10 @@
 
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
-#include "fruitmesh/core/process.hpp"
 #include "fruitmesh/register/pile.hpp"
 #include "fruitmesh/rig/dataset.hpp"
 #include "fruitmesh/rig/model.hpp"
+#include "process_memory.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -93,7 +93,7 @@ BENCHMARK(BM_WholeRegister)->Unit(benchmark::kMillisecond);
 }  // namespace fruitmesh
 
 int main(int argc, char** argv) {
-  fruitmesh::keep_freed_memory();  // as the command line does
+  fruitmesh::set_process_memory_policy();  // as the command line does
   benchmark::Initialize(&argc, argv);
   const char* given = std::getenv("FRUITMESH_BENCH_SCENE");
   const std::filesystem::path folder = std::filesystem::temp_directory_path() /

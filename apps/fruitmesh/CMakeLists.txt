@@ -15,6 +15,6 @@ add_executable(fruitmesh
   cmd_sort.cpp
   cmd_report.cpp)
 target_link_libraries(fruitmesh PRIVATE
-  fruitmesh::core fruitmesh::volume fruitmesh::rig fruitmesh::pipeline fruitmesh::weight fruitmesh::register fruitmesh::grade fruitmesh::report CLI11::CLI11 nlohmann_json::nlohmann_json)
+  fruitmesh::core fruitmesh::volume fruitmesh::rig fruitmesh::pipeline fruitmesh::weight fruitmesh::register fruitmesh::grade fruitmesh::report fruitmesh_process_memory CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(fruitmesh PRIVATE FRUITMESH_VERSION="${PROJECT_VERSION}")
 fruitmesh_set_warnings(fruitmesh)

@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "fruitmesh/core/error.hpp"
-#include "fruitmesh/core/process.hpp"
+#include "process_memory.hpp"
 
 namespace {
 
@@ -23,7 +23,7 @@ std::string one_line(std::string message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  fruitmesh::keep_freed_memory();  // every command reads and frees views in a loop
+  fruitmesh::set_process_memory_policy();  // every command reads and frees views in a loop
   CLI::App app{"fruitmesh: point clouds of fruit to closed meshes, volumes, weights and poses"};
   app.set_version_flag("--version", std::string("fruitmesh ") + FRUITMESH_VERSION);
   app.require_subcommand(1, 1);

@@ -19,7 +19,6 @@ fruitmesh_add_module(core
     src/point_cloud.cpp
     src/png.cpp
     src/primitives.cpp
-    src/process.cpp
     src/rest.cpp
     src/stl.cpp
     src/voxel.cpp

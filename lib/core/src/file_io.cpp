@@ -20,10 +20,10 @@ namespace fruitmesh {
 namespace {
 
 // Files up to this size are read into memory instead of mapped. Mapping costs a system call
-// each way and a page fault per few pages touched, which on the virtual machines we measure
-// on took more time than reading a 100-500 KB view; a heap buffer the process reuses faults
-// only once (up to 32 MiB, core/process.hpp; beyond, each buffer is mapped afresh). Larger
-// files are mapped, so that no read allocates what the file merely claims.
+// each way and a page fault per few pages touched, more than reading a 100-500 KB view; a heap
+// buffer the process reuses faults only once (the executables' memory policy keeps freed
+// blocks up to 32 MiB, apps/process_memory). Larger files are mapped, so that no read
+// allocates what the file merely claims.
 constexpr std::size_t kMaxReadBytes = std::size_t{64} << 20;
 
 }  // namespace
