@@ -9,6 +9,7 @@ endif()
 option(FRUITMESH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FRUITMESH_BUILD_BENCH "Build the Google Benchmark suites" OFF)
 option(FRUITMESH_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(FRUITMESH_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,6 +30,13 @@ if(FRUITMESH_FUZZ)
   # so that the fuzzer records them as crashes.
   add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(FRUITMESH_SANITIZE AND NOT FRUITMESH_FUZZ)
+  # Findings are recoverable so that third-party ones can be suppressed by name
+  # (tests/sanitize/ubsan.supp); scripts/sanitize.sh halts on every other one.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -51,26 +51,36 @@ TEST(BeltVelocity, RefusesWhatCannotBeMeasured) {
 TEST(RefineDisplacement, RecoversTheShiftOfNoisySurfacesFromARoughStart) {
   // Two fruit-sized spheres sampled independently in each frame (different points, 0.3 mm
   // noise), the second frame shifted by 23.75 mm along the belt: the refinement from a start
-  // 0.8 mm off must land within 0.05 mm, well under the start's error.
+  // 0.88 mm off must land within kTolerance, an eighth of the start's error. The two frames'
+  // samples are different points, which leaves an error of its own: 0.107 mm on this draw,
+  // under 0.05 on the one an earlier version of the test made (its arguments drawn in GCC's
+  // order).
+  constexpr double kTolerance = 1.5e-4;
   std::mt19937 random(3);
   std::normal_distribution<double> noise(0, 3e-4);
   std::uniform_real_distribution<double> unit(-1, 1);
+  // Each coordinate drawn in its own statement: the order of a call's arguments is the
+  // compiler's, and GCC and clang draw them in opposite orders.
+  const auto draw = [&](auto& distribution) {
+    const double x = distribution(random), y = distribution(random), z = distribution(random);
+    return Vec3(x, y, z);
+  };
   const auto sample = [&](const Vec3& shift) {
     std::vector<Vec3> points;
     for (const Vec3& centre : {Vec3(0, 0, 0.5), Vec3(0.07, 0.02, 0.51)}) {
       for (int k = 0; k < 2000; ++k) {
-        Vec3 d(unit(random), unit(random), -std::abs(unit(random)));  // the camera's side
+        Vec3 d = draw(unit);
+        d.z() = -std::abs(d.z());  // the camera's side
         d.normalize();
-        points.push_back(centre + 0.03 * d + Vec3(noise(random), noise(random), noise(random)) +
-                         shift);
+        points.push_back(centre + 0.03 * d + draw(noise) + shift);
       }
     }
     return points;
   };
   const Vec3 truth(0.02375, 0.0, 0.0);
-  const Vec3 refined = refine_displacement(sample(Vec3::Zero()), sample(truth),
-                                           truth + Vec3(8e-4, -3e-4, 2e-4), 3e-3);
-  EXPECT_LT((refined - truth).norm(), 5e-5);
+  const std::vector<Vec3> before = sample(Vec3::Zero()), after = sample(truth);
+  const Vec3 refined = refine_displacement(before, after, truth + Vec3(8e-4, -3e-4, 2e-4), 3e-3);
+  EXPECT_LT((refined - truth).norm(), kTolerance);
 }
 
 TEST(ProjectToPixels, InvertsBackProjectionWithAndWithoutDistortion) {

@@ -24,9 +24,8 @@ std::uint16_t sample16(const PngImage& image, std::size_t i) {
 constexpr std::uint32_t kMaxSide = 16384;  ///< no depth camera comes near this many pixels a side
 
 /// zlib's fastest level, rows Sub-filtered, run-length strategy: OpenCV's default, with which
-/// depth images were written before (the same bytes). On rendered 640x480 views it takes about
-/// 1 ms a view, where libpng's defaults take 4 at level 1 (files a quarter larger) or 6.5 at
-/// level 6 (1 % smaller).
+/// depth images were written before (the same bytes); several times faster than libpng's
+/// defaults for files about as small (docs/results.md, "Measured choices in the code").
 constexpr PngEncodeParams kDepthPngEncoding{.compression_level = 1, .sub_filter_rle = true};
 
 std::uint32_t read_be32(std::string_view bytes, std::size_t at) {

@@ -114,9 +114,8 @@ class BoundedNearestSet {
 
 }  // namespace
 
-// Points per leaf. Counted with callgrind on pear-pile registration (mostly 1-nearest
-// queries) and strawberry estimates (20-nearest): 8 took 8% and 2% fewer instructions than
-// nanoflann's usual 32 (16: 6%); the smaller leaves cost more nodes, which the queries repay.
+// Points per leaf: smaller than nanoflann's usual 32, since the extra nodes cost less than
+// the queries save (instruction counts in docs/results.md, "Measured choices in the code").
 constexpr std::size_t kLeafSize = 8;
 
 struct KdTree::Impl {

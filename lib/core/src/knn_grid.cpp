@@ -3,8 +3,7 @@
 // by insertion; here the points of one cell share one candidate set (the 27 cells around it),
 // a candidate set proves itself complete for every point whose k-th neighbour lies nearer than
 // the set's boundary, and the k nearest are picked by a counting sort on squared distance.
-// On strawberry views (960-2,983 points above the table, k = 20) this takes 46-49% of the
-// kd-tree's time (bench/bench_pipeline, BM_NeighborListsGrid against BM_NeighborListsTree).
+// bench/bench_pipeline compares it with the tree (BM_NeighborListsGrid, BM_NeighborListsTree).
 
 #include <algorithm>
 #include <array>
@@ -32,9 +31,8 @@ constexpr std::size_t kSampleReference = 512;
 
 // Cell side over the sampled median k-th neighbour distance. The 27 cells around a point
 // prove its neighbourhood complete to at least one side's width, so a wider cell sends fewer
-// points to the slower searches and hands each point more candidates. Measured on strawberry
-// views at 0.25-0.45 m (k = 20): 1.0 leaves 18-45% of points unproven and is 4-20% slower;
-// 1.2 to 1.6 are within 5% of each other; 1.4 leaves 6-11% unproven.
+// points to the slower searches and hands each point more candidates; 1.4 lies in the flat
+// middle of the measured range (docs/results.md, "Speed").
 constexpr double kCellPerKthDistance = 1.4;
 
 // A point's own first filter keeps candidates within this factor (squared: 1.3, about 14% in
@@ -45,8 +43,8 @@ constexpr double kCellPerKthDistance = 1.4;
 constexpr double kHintGrowth = 1.3;
 
 // Rings of cells searched: ring 1 is the 27-cell block, ring 2 the 125-cell block, each
-// gathered once for the points of a cell it is needed for. On strawberry views ring 1 proves
-// 89-94% of the points, ring 2 most of the rest (the thin edges of the scan).
+// gathered once for the points of a cell it is needed for. Ring 1 proves most points of a
+// surface scan, ring 2 most of the rest (the thin edges of the scan).
 constexpr int kMaxRing = 2;
 
 // The strays no ring proves are compared with every point when there are at most this many,

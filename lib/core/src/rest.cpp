@@ -114,7 +114,8 @@ std::vector<Vec3> rest_directions(const std::vector<Vec3>& surface, const Vec3& 
   std::sort(rests.begin(), rests.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Vec3> out;
-  for (const auto& [h, d] : rests) {
+  for (const auto& rest : rests) {
+    const Vec3& d = rest.second;
     const bool seen = std::any_of(out.begin(), out.end(), [&](const Vec3& e) {
       return std::acos(std::clamp(e.dot(d), -1.0, 1.0)) < merge_rad;
     });

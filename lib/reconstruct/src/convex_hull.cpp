@@ -128,6 +128,15 @@ std::vector<Vec3> cull_directions() {
 /// points along fixed directions, so it lies inside the true hull: a point strictly inside it
 /// (by more than a margin far above the rounding of the facet planes) is no hull vertex. Points
 /// near its boundary are kept, so the cull can only keep too many, never too few.
+/// Whether quickhull's output is the triangulated sphere of points that span a volume: closed
+/// and consistently oriented by construction, with F = 2V - 4 faces (Euler's formula).
+/// Coplanar points make a fan over their polygon instead (F = V - 2, and CGAL 5.5.1 numbers
+/// its last faces past the vertices), collinear ones a segment without faces: neither bounds a
+/// volume, and neither passes this count, so no index of theirs is ever read.
+bool is_closed_hull(const Mesh& hull) {
+  return hull.faces.size() >= 4 && hull.faces.size() + 4 == 2 * hull.vertices.size();
+}
+
 std::vector<std::size_t> hull_candidates(const std::vector<Vec3>& points) {
   static const std::vector<Vec3> directions = cull_directions();
   std::vector<std::size_t> extreme(directions.size(), 0);
@@ -148,7 +157,7 @@ std::vector<std::size_t> hull_candidates(const std::vector<Vec3>& points) {
 
   std::vector<std::size_t> all(points.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  if (inner.faces.size() < 4) return all;  // the extremes are coplanar: nothing to cull with
+  if (!is_closed_hull(inner)) return all;  // the extremes are coplanar: nothing to cull with
 
   // Outward facet planes n . p <= offset, with unit normals.
   double extent = 0;
@@ -217,14 +226,7 @@ HullResult convex_hull(const std::vector<Vec3>& points, const HullParams& params
   result.candidate_points = input.size();
 
   result.mesh = quickhull(input);
-  // Points that span a volume make quickhull grow a triangulated sphere (a 2-D triangulation
-  // data structure, each face with three neighbours): closed and consistently oriented by
-  // construction, with F = 2V - 4 faces (Euler's formula). Coplanar points make a fan over
-  // their polygon instead (F = V - 2, and CGAL 5.5.1 numbers its last faces past the
-  // vertices), collinear ones a segment without faces: neither bounds a volume, and neither
-  // passes this count, so no index of theirs is ever read.
-  if (result.mesh.faces.size() < 4 ||
-      result.mesh.faces.size() + 4 != 2 * result.mesh.vertices.size()) {
+  if (!is_closed_hull(result.mesh)) {
     throw Error("convex hull input spans no volume (coplanar or collinear points)");
   }
   result.watertight = true;  // the sphere above; the positive volume below: facing outward

@@ -364,7 +364,8 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   std::vector<Vec3> near_sample;  // the winner's ICP points, polished on below
   std::size_t best_fine = 0, refined = 0;
   std::vector<Mat4> tried;
-  for (const auto& [coarse_score, T] : verified) {
+  for (const auto& candidate : verified) {
+    const Mat4& T = candidate.second;
     if (refined == p.refine_candidates) break;
     if (std::any_of(tried.begin(), tried.end(), [&](const Mat4& other) {
           return detail::same_pose(model, rigid_inverse(T), rigid_inverse(other),

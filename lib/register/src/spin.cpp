@@ -223,7 +223,8 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
     std::sort(screened.begin(), screened.end(),
               [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<Mat4> chosen;
-    for (const auto& [screen_cost, T] : screened) {
+    for (const auto& candidate : screened) {
+      const Mat4& T = candidate.second;
       if (chosen.size() == kRefined) break;
       if (std::all_of(chosen.begin(), chosen.end(),
                       [&](const Mat4& c) { return turn_deg(c, T) >= kScreenApartDeg; })) {

@@ -42,8 +42,8 @@ struct PngEncodeParams {
   /// zlib's default.
   int compression_level = 6;
   /// Filter every row with Sub and use zlib's run-length strategy (Z_RLE), as OpenCV does by
-  /// default, instead of libpng's choice of filter per row and zlib's default strategy. On
-  /// rendered 640x480 depth images: 4 times faster than level 1 and a fifth smaller.
+  /// default, instead of libpng's choice of filter per row and zlib's default strategy: faster
+  /// and smaller on depth images (docs/results.md, "Measured choices in the code").
   bool sub_filter_rle = false;
 };
 

@@ -84,11 +84,9 @@ struct EstimateParams {
   MirrorParams mirror;
   SilhouetteParams silhouette;  ///< the completion without a table (support none)
   RevolutionParams revolution;  ///< the fitted solid of the revolution method
-  /// 2 mm cells. Against 1.5 mm on the 420-view set: the hull 19-34% faster (0.78 against
-  /// 1.01 ms at 0.35 m), volumes 0.23% lower on average (sd 0.09%, at most 0.76%), PCW
-  /// unchanged at 0.10 (docs/results.md). Without the interior cull: after thinning, the
-  /// completed shell has few points inside its hull (the cull removed 0-14% of them on four
-  /// views) and the cull cost more than it saved (quickhull 2-12% faster without it).
+  /// 2 mm cells: a faster hull for volumes a fraction of a percent lower. No interior cull:
+  /// after thinning the completed shell has few points inside its hull, so the cull costs
+  /// more than it saves (both measured in docs/results.md, "Measured choices in the code").
   HullParams hull{.cull_interior = false, .thin_cell_m = 2.0e-3};
   SurfaceParams surface;  ///< the other strategies' rules (all relative to the point spacing)
 };

@@ -50,7 +50,8 @@ struct TemplateParams {
 
 /// A template mesh prepared for matching: dense surface samples with normals (the ICP target),
 /// a voxel-averaged feature cloud with FPFH, and the sizes every detection parameter is
-/// derived from. Building it costs about 6 ms for the YCB pear; build once, detect in many scenes.
+/// derived from. Building it costs more than a detection (docs/registration.md): build once,
+/// detect in many scenes.
 class PoseTemplate {
  public:
   /// Throws Error for a mesh without faces, with a face index out of range, a non-finite
@@ -118,8 +119,8 @@ struct DetectParams {
                                   ///< of the plane are table (as segment_fruit cuts)
   double margin_floor_m = 0.002;  ///< [m] see margin_sigma
   OutlierParams outliers;         ///< statistical outlier removal above the table
-  bool remove_outliers = false;   ///< run it: off, as it cost 13-20 ms a scene and found no more
-                                  ///< fruit (docs/registration.md); ICP trims flying pixels
+  bool remove_outliers = false;   ///< run it: off, as it cost time and found no more fruit
+                                  ///< (docs/registration.md); ICP trims flying pixels
   double cluster_factor = 1.5;    ///< cluster link distance in feature voxels: joins a
                                   ///< fruit's own points across noise, not separate fruits
   double explain_factor = 1.5;    ///< a scene point is explained by a posed template within
@@ -154,9 +155,8 @@ struct DetectParams {
   int polish_iterations = 5;   ///< final ICP steps of the winner on the dense samples
   int joint_passes = 1;        ///< joint refinements after the search (each point to the object
                                ///< explaining it best, each object refitted to its own points).
-                               ///< Measured on 330 pears: 2 passes found as many, with mean
-                               ///< errors 0.51 mm / 0.91 deg against 0.54 mm / 0.97 deg, for
-                               ///< 12% more detection time
+                               ///< A second pass gains little for its time
+                               ///< (docs/registration.md, "Earlier data sets")
   std::size_t refine_candidates = 3;     ///< verified hypotheses given a full ICP
   int verify_iterations = 6;             ///< ICP steps spent on each coarse hypothesis before the
                                          ///< best is refined

@@ -91,7 +91,8 @@ class Renderer {
   /// Renders one view. Error unless the camera's intrinsics have a positive image size.
   RenderedView render(const Camera& camera) const;
   /// The same into `view`, reusing its buffers: rendering many views this way saves the page
-  /// faults of fresh 6 MB allocations, about half the time of a view on this machine.
+  /// faults of fresh allocations, a large share of a view's time (docs/results.md, "Measured
+  /// choices in the code").
   void render(const Camera& camera, RenderedView& view) const;
 
  private:
