@@ -291,8 +291,8 @@ double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& para
   }
   if (cloud.size() < 3) throw Error("silhouette completion: fewer than 3 points");
   const auto sectors = static_cast<std::size_t>(params.sectors);
-  // Each sector's rim: its outermost point's depth.
-  std::vector<double> rim_radius(sectors, -1.0), rim_z(sectors, 0.0);
+  // Each sector's rim: its outermost point.
+  std::vector<double> rim_radius(sectors, -1.0);
   std::vector<Vec3> rim_point(sectors, Vec3::Zero());
   double z_min = std::numeric_limits<double>::infinity();
   for (const Vec3& p : cloud.points) {
@@ -301,7 +301,6 @@ double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& para
     const double rho = std::hypot(p.x(), p.y());
     if (rho > rim_radius[s]) {
       rim_radius[s] = rho;
-      rim_z[s] = p.z();
       rim_point[s] = p;
     }
   }
@@ -309,7 +308,7 @@ double silhouette_widest_z(const PointCloud& cloud, const SilhouetteParams& para
   std::vector<Vec3> rim_points;
   for (std::size_t s = 0; s < sectors; ++s) {
     if (rim_radius[s] >= 0.0) {
-      rims.push_back(rim_z[s]);
+      rims.push_back(rim_point[s].z());
       rim_points.push_back(rim_point[s]);
     }
   }

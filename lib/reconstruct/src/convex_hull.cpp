@@ -124,10 +124,6 @@ std::vector<Vec3> cull_directions() {
   return directions;
 }
 
-/// Indices of points that may be hull vertices. The inner polytope is the hull of the extreme
-/// points along fixed directions, so it lies inside the true hull: a point strictly inside it
-/// (by more than a margin far above the rounding of the facet planes) is no hull vertex. Points
-/// near its boundary are kept, so the cull can only keep too many, never too few.
 /// Whether quickhull's output is the triangulated sphere of points that span a volume: closed
 /// and consistently oriented by construction, with F = 2V - 4 faces (Euler's formula).
 /// Coplanar points make a fan over their polygon instead (F = V - 2, and CGAL 5.5.1 numbers
@@ -137,6 +133,10 @@ bool is_closed_hull(const Mesh& hull) {
   return hull.faces.size() >= 4 && hull.faces.size() + 4 == 2 * hull.vertices.size();
 }
 
+/// Indices of points that may be hull vertices. The inner polytope is the hull of the extreme
+/// points along fixed directions, so it lies inside the true hull: a point strictly inside it
+/// (by more than a margin far above the rounding of the facet planes) is no hull vertex. Points
+/// near its boundary are kept, so the cull can only keep too many, never too few.
 std::vector<std::size_t> hull_candidates(const std::vector<Vec3>& points) {
   static const std::vector<Vec3> directions = cull_directions();
   std::vector<std::size_t> extreme(directions.size(), 0);

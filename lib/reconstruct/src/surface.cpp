@@ -319,8 +319,8 @@ const char* surface_method_name(SurfaceMethod method) {
 double median_spacing_m(const std::vector<Vec3>& points) {
   if (points.size() < 2) return 0.0;
   // Exact nearest neighbours through the grid search, without building a tree.
-  const NeighborLists nearest_lists = knn_lists(points, 1);
-  std::vector<double> nearest(nearest_lists.squared_distances_m2);
+  NeighborLists lists = knn_lists(points, 1);
+  std::vector<double>& nearest = lists.squared_distances_m2;
   auto middle = nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2);
   std::nth_element(nearest.begin(), middle, nearest.end());
   return std::sqrt(*middle);

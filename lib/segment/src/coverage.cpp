@@ -4,18 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fruitmesh/core/statistics.hpp"
+
 namespace fruitmesh {
-namespace {
-
-/// The q-quantile of `values` (reordered), q in [0, 1].
-double quantile(std::vector<double>& values, double q) {
-  const auto at = values.begin() + static_cast<std::ptrdiff_t>(
-                                       std::lround(q * static_cast<double>(values.size() - 1)));
-  std::nth_element(values.begin(), at, values.end());
-  return *at;
-}
-
-}  // namespace
 
 Coverage view_coverage(const std::vector<Vec3>& points, const Vec3& viewpoint,
                        const CoverageParams& params) {

@@ -87,17 +87,24 @@ struct ImageBox {
 constexpr unsigned kAllSides = 15;
 constexpr double kBorderShare = 0.01;  // a pixel or two of a crop some hundred pixels wide
 
-ImageBox image_box(const PointCloud& cloud) {
+/// The bounds of points' x/z and y/z, the image extent they cover.
+struct AngularBounds {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  for (const Vec3& p : cloud.points) {
-    if (!(p.z() > 0)) continue;
+  void add(const Vec3& p) {
     x0 = std::min(x0, p.x() / p.z());
     x1 = std::max(x1, p.x() / p.z());
     y0 = std::min(y0, p.y() / p.z());
     y1 = std::max(y1, p.y() / p.z());
   }
-  const double mx = kBorderShare * (x1 - x0), my = kBorderShare * (y1 - y0);
-  return {x0 + mx, x1 - mx, y0 + my, y1 - my};
+};
+
+ImageBox image_box(const PointCloud& cloud) {
+  AngularBounds b;
+  for (const Vec3& p : cloud.points) {
+    if (p.z() > 0) b.add(p);
+  }
+  const double mx = kBorderShare * (b.x1 - b.x0), my = kBorderShare * (b.y1 - b.y0);
+  return {b.x0 + mx, b.x1 - mx, b.y0 + my, b.y1 - my};
 }
 
 /// Closest approach of the ray from the camera along unit `ray` to the cluster's points.
@@ -472,14 +479,9 @@ constexpr std::size_t kTableSidePoints = 10;
 /// test leans toward the table.)
 bool table_surrounds(const PointCloud& cloud, const Scene& scene,
                      const std::vector<std::size_t>& members) {
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  for (std::size_t row : members) {
-    const Vec3& p = scene.kept_cloud.points[row];
-    x0 = std::min(x0, p.x() / p.z());
-    x1 = std::max(x1, p.x() / p.z());
-    y0 = std::min(y0, p.y() / p.z());
-    y1 = std::max(y1, p.y() / p.z());
-  }
+  AngularBounds box;
+  for (std::size_t row : members) box.add(scene.kept_cloud.points[row]);
+  const double x0 = box.x0, x1 = box.x1, y0 = box.y0, y1 = box.y1;
   std::array<std::size_t, 4> sides{};  // left, right, above, below in the image
   for (std::size_t i : scene.plane_inliers) {
     const Vec3& p = cloud.points[i];

@@ -3,6 +3,7 @@
 /// Order statistics shared by the modules.
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -18,6 +19,15 @@ inline double median(std::vector<double>& values) {
   const double lower =
       *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid));
   return 0.5 * (lower + upper);
+}
+
+/// The q-quantile of non-empty `values`, q in [0, 1]: the element of rank round(q (n - 1));
+/// reorders `values`.
+inline double quantile(std::vector<double>& values, double q) {
+  const auto at = values.begin() + static_cast<std::ptrdiff_t>(
+                                       std::lround(q * static_cast<double>(values.size() - 1)));
+  std::nth_element(values.begin(), at, values.end());
+  return *at;
 }
 
 }  // namespace fruitmesh
