@@ -19,6 +19,9 @@ fruitmesh_add_test(test_core
           core/test_kdtree.cpp core/test_normals.cpp core/test_voxel.cpp core/test_png.cpp
           core/test_intrinsics.cpp core/test_distance_transform.cpp core/test_rest.cpp
   LIBS fruitmesh::core)
+fruitmesh_add_test(test_fuzz_corpus
+  SOURCES fuzz/test_fuzz_corpus.cpp
+  LIBS fruitmesh::core)
 fruitmesh_add_test(test_volume
   SOURCES volume/test_exact_volume.cpp volume/test_tetgen_volume.cpp volume/test_ray_volume.cpp volume/test_mesh_repair.cpp volume/test_audit.cpp
   LIBS fruitmesh::volume)

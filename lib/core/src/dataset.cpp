@@ -138,21 +138,22 @@ std::size_t parse_count_field(const std::string& text, const std::string& where,
   return value;
 }
 
-Manifest read_manifest(const std::filesystem::path& path) {
-  const CsvTable table = read_csv(path);
+Manifest parse_manifest(const std::string& text, const std::filesystem::path& folder,
+                        const std::string& name) {
+  if (text.empty()) throw Error(name + ": empty file");
+  const CsvTable table = parse_csv(text, name);
   const int file_col = table.column("file");
   const int mass_col = table.column("mass_g");
   if (file_col < 0 || mass_col < 0) {
-    throw_file_error(path, "manifest needs 'file' and 'mass_g' columns");
+    throw Error(name + ": manifest needs 'file' and 'mass_g' columns");
   }
   const int volume_col = table.column("volume_cm3");
   const int fruit_col = table.column("fruit_id");
   Manifest manifest;
   manifest.header = table.header;
-  const std::filesystem::path folder = path.parent_path();
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& fields = table.rows[r];
-    const std::string where = path.string() + ": row " + std::to_string(r + 1);
+    const std::string where = name + ": row " + std::to_string(r + 1);
     ManifestRow row;
     if (fields[file_col].empty()) throw Error(where + ": empty 'file'");
     row.file = folder / fields[file_col];
@@ -166,8 +167,13 @@ Manifest read_manifest(const std::filesystem::path& path) {
     row.fields = fields;
     manifest.rows.push_back(std::move(row));
   }
-  if (manifest.rows.empty()) throw_file_error(path, "manifest lists no sample");
+  if (manifest.rows.empty()) throw Error(name + ": manifest lists no sample");
   return manifest;
+}
+
+Manifest read_manifest(const std::filesystem::path& path) {
+  const MappedFile file(path);
+  return parse_manifest(std::string(file.bytes()), path.parent_path(), path.string());
 }
 
 }  // namespace fruitmesh

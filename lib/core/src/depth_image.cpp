@@ -180,10 +180,8 @@ void attach_colors(DepthCloud& depth_cloud, const ColorImage& color, int width, 
   }
 }
 
-LabelImage read_label_image(const std::filesystem::path& png) {
-  const MappedFile file(png);
-  const PngImage image =
-      decode_png(file.bytes(), png.string(), PngLayout::kGreyLabels, static_cast<int>(kMaxSide));
+LabelImage decode_label_png(std::string_view png_bytes, const std::string& name, int max_side) {
+  const PngImage image = decode_png(png_bytes, name, PngLayout::kGreyLabels, max_side);
   LabelImage out;
   out.width = image.width;
   out.height = image.height;
@@ -192,6 +190,11 @@ LabelImage read_label_image(const std::filesystem::path& png) {
     out.labels[i] = image.bit_depth == 8 ? image.bytes[i] : sample16(image, i);
   }
   return out;
+}
+
+LabelImage read_label_image(const std::filesystem::path& png) {
+  const MappedFile file(png);
+  return decode_label_png(file.bytes(), png.string(), static_cast<int>(kMaxSide));
 }
 
 void write_depth_image(const std::filesystem::path& png, const std::filesystem::path& json,

@@ -44,6 +44,9 @@ struct Manifest {
 /// Reads a manifest. Error (one line, naming file and row) for a missing `file` or `mass_g`
 /// column, a short row, or a mass or volume that is not a positive number.
 Manifest read_manifest(const std::filesystem::path& path);
+/// The same from the manifest's text; `folder` resolves its files, `name` names it in errors.
+Manifest parse_manifest(const std::string& text, const std::filesystem::path& folder,
+                        const std::string& name);
 
 /// Parses a number field; Error naming the table, row and column when it is not one.
 double parse_number_field(const std::string& text, const std::string& where);

@@ -85,6 +85,10 @@ struct LabelImage {
   int width = 0, height = 0;
   std::vector<std::uint16_t> labels;
 };
+/// Decodes an 8- or 16-bit grey PNG as labels, at most `max_side` pixels a side; Error naming
+/// `name` for anything else.
+LabelImage decode_label_png(std::string_view png_bytes, const std::string& name, int max_side);
+/// The same from a file, at most 16384 pixels a side.
 LabelImage read_label_image(const std::filesystem::path& png);
 
 /// Writes the PNG and its intrinsics JSON, both atomically.

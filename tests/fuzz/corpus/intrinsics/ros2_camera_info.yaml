@@ -1,0 +1,56 @@
+header:
+  stamp:
+    sec: 1700000000
+    nanosec: 123456789
+  frame_id: camera_depth_optical_frame
+height: 480
+width: 640
+distortion_model: plumb_bob
+d:
+- 0.0
+- 0.0
+- 0.0
+- 0.0
+- 0.0
+k:
+- 615.25
+- 0.0
+- 321.75
+- 0.0
+- 614.5
+- 238.5
+- 0.0
+- 0.0
+- 1.0
+r:
+- 1.0
+- 0.0
+- 0.0
+- 0.0
+- 1.0
+- 0.0
+- 0.0
+- 0.0
+- 1.0
+p:
+- 615.25
+- 0.0
+- 321.75
+- 0.0
+- 0.0
+- 614.5
+- 238.5
+- 0.0
+- 0.0
+- 0.0
+- 1.0
+- 0.0
+binning_x: 0
+binning_y: 0
+roi:
+  x_offset: 0
+  y_offset: 0
+  height: 0
+  width: 0
+  do_rectify: false
+---
