@@ -10,6 +10,7 @@ option(FRUITMESH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FRUITMESH_BUILD_BENCH "Build the Google Benchmark suites" OFF)
 option(FRUITMESH_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FRUITMESH_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FRUITMESH_CGAL_PUBLIC_ONLY "Use CGAL through its public API only, as on an untested CGAL release" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

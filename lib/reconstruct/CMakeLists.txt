@@ -1,4 +1,5 @@
 find_package(CGAL 5.5 REQUIRED)
+message(STATUS "fruitmesh: CGAL ${CGAL_VERSION} from ${CGAL_DIR}")
 # Poisson's linear solver and hole fairing need it (docs/architecture.md); CGAL_DIR holds the
 # module.
 include(${CGAL_DIR}/CGAL_Eigen3_support.cmake)
@@ -12,3 +13,8 @@ fruitmesh_add_module(reconstruct
   PUBLIC fruitmesh::core
   PRIVATE CGAL::CGAL CGAL::Eigen3_support
           $<BUILD_INTERFACE:fruitmesh::cgal_bridge>)  # headers only, never installed
+# The hull's two uses of CGAL internals, compiled only for the CGAL series they were read in
+# (src/convex_hull.cpp), can be turned off to build as on any other CGAL.
+if(FRUITMESH_CGAL_PUBLIC_ONLY)
+  target_compile_definitions(fruitmesh_reconstruct PRIVATE FRUITMESH_CGAL_PUBLIC_ONLY)
+endif()

@@ -6,6 +6,7 @@
 
 #include <CGAL/Convex_hull_traits_3.h>
 #include <CGAL/convex_hull_3.h>
+#include <CGAL/version.h>
 
 #include <algorithm>
 #include <array>
@@ -18,6 +19,18 @@
 #include "fruitmesh/core/voxel.hpp"
 #include "fruitmesh/detail/surface_mesh.hpp"
 
+// Two speed-ups below reach into CGAL::Convex_hull_3::internal, which CGAL may change in any
+// release without a word: they are compiled only for the release series they were read in
+// (5.5); any other CGAL, or FRUITMESH_CGAL_PUBLIC_ONLY (scripts/cgal_public_api.sh), gets
+// quickhull through the public API alone, with the same exact predicates: the same hulls,
+// more slowly (docs/results.md, "Measured choices in the code").
+#if CGAL_VERSION_NR >= 1050500000 && CGAL_VERSION_NR < 1050600000 && \
+    !defined(FRUITMESH_CGAL_PUBLIC_ONLY)
+#define FRUITMESH_HULL_CGAL_INTERNALS 1
+#else
+#define FRUITMESH_HULL_CGAL_INTERNALS 0
+#endif
+
 namespace fruitmesh::hull_traits {
 
 using detail::Point;
@@ -26,6 +39,7 @@ using detail::Point;
 // points of each facet (Tag_true), never against a rounded plane.
 using Exact = CGAL::Convex_hull_traits_3<detail::Kernel, CGAL::Default, CGAL::Tag_true>;
 
+#if FRUITMESH_HULL_CGAL_INTERNALS
 // CGAL's semi-static error bound for the sign of a 3x3 determinant of differences of doubles,
 // evaluated as CGAL::determinant does (Static_filters/Orientation_3.h), doubled: quickhull
 // runs its predicates with the FPU rounding upward (interval arithmetic's protector), where an
@@ -70,8 +84,10 @@ struct Traits : Exact {
   Less_signed_distance_to_plane_3 less_signed_distance_to_plane_3_object() const { return {}; }
 };
 
+#endif
 }  // namespace fruitmesh::hull_traits
 
+#if FRUITMESH_HULL_CGAL_INTERNALS
 // CGAL chooses its statically filtered outside test by the exact traits' type alone; the
 // derived traits get the same one (without this, the generic test against a rounded plane).
 template <>
@@ -83,25 +99,26 @@ class CGAL::Convex_hull_3::internal::Is_on_positive_side_of_plane_3<fruitmesh::h
   using Is_on_positive_side_of_plane_3<fruitmesh::hull_traits::Exact,
                                        boost::true_type>::Is_on_positive_side_of_plane_3;
 };
+#endif
 
 namespace fruitmesh {
 namespace {
 
 using detail::Point;
-using HullTraits = hull_traits::Traits;
 
+#if FRUITMESH_HULL_CGAL_INTERNALS
 /// CGAL's quickhull written straight into an indexed triangle set (vertices are input points).
 /// CGAL 5.5.1's public overload for that output picks the kernel itself as traits, whose
 /// rounded facet planes put points of a sphere cap centimetres outside (test
 /// SphereCapContainsEveryPoint); the same output with exact traits is the wrapper that
-/// overload uses, given HullTraits. It skips the Surface_mesh and its copy from quickhull's
+/// overload uses, given these traits. It skips the Surface_mesh and its copy from quickhull's
 /// triangulation through a hash map, a sixth of the hull's time on a 1,200-point fruit.
 Mesh quickhull(const std::vector<Point>& input) {
   std::vector<Point> points;
   std::vector<std::array<std::uint32_t, 3>> faces;
   CGAL::Convex_hull_3::internal::Indexed_triangle_set<decltype(points), decltype(faces)> out(points,
                                                                                              faces);
-  CGAL::convex_hull_3(input.begin(), input.end(), out, HullTraits());
+  CGAL::convex_hull_3(input.begin(), input.end(), out, hull_traits::Traits());
   Mesh mesh;
   mesh.vertices.reserve(points.size());
   for (const Point& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
@@ -109,6 +126,14 @@ Mesh quickhull(const std::vector<Point>& input) {
   for (const auto& f : faces) mesh.faces.push_back({f[0], f[1], f[2]});
   return mesh;
 }
+#else  // FRUITMESH_HULL_CGAL_INTERNALS
+/// CGAL's quickhull through its public API: a Surface_mesh with the exact traits.
+Mesh quickhull(const std::vector<Point>& input) {
+  detail::SurfaceMesh surface;
+  CGAL::convex_hull_3(input.begin(), input.end(), surface, hull_traits::Exact());
+  return detail::to_mesh(surface);
+}
+#endif
 
 /// The 26 directions of a cube's faces, edges and corners: their extreme points span an
 /// inner polytope that holds most of a convex blob's points.
