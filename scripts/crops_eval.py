@@ -11,8 +11,9 @@ object's own, centred on it and shifted by SHIFT of the crop's size toward each 
 holds the whole object and parts of its neighbours and table, as a user framing a fruit by hand
 would. Each crop goes through `fruitmesh estimate CROP.xyz --json` (no region: the fruit is the
 object the crop was pointed at) and its volume is compared with the object's volume in the
-whole frame. Prints how many objects have every crop within TOLERANCE (5%) and the spread of the
-crops' relative differences.
+whole frame. Prints how many objects have every crop within TOLERANCE (5%), for the fruit and
+the distractors apart (each object matched to poses.json's truth as frames_eval.py matches it),
+and the spread of the crops' relative differences.
 """
 
 import argparse
@@ -22,6 +23,8 @@ import statistics
 import subprocess
 import sys
 import tempfile
+
+from frames_eval import matching_truth, truth_objects
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_BIN = os.path.join(HERE, "..", "build", "apps", "fruitmesh", "fruitmesh")
@@ -72,7 +75,9 @@ def main():
     with open(os.path.join(args.dataset, "manifest.csv")) as f:
         views = [line.split(",")[0] for line in f.read().splitlines()[1:] if line]
     stems = [os.path.splitext(os.path.basename(v))[0] for v in views][: args.frames]
-    per_object = []
+    with open(os.path.join(args.dataset, "poses.json")) as f:
+        poses = json.load(f)
+    per_object, meshes = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         for stem in stems:
             png = os.path.join(args.dataset, "depth", stem + ".png")
@@ -86,6 +91,8 @@ def main():
                  "--encoding", "ascii"])
             points = read_xyz(xyz)
             pixels = [(k["fx"] * x / z + k["cx"], k["fy"] * y / z + k["cy"]) for x, y, z in points]
+            truths = truth_objects(args.fruitmesh, args.dataset, poses[views[stems.index(stem)]],
+                                   meshes)
             for fruit in frame["fruits"]:
                 box = fruit.get("bbox_px")
                 if fruit.get("volume_cm3") is None or box is None:
@@ -107,9 +114,11 @@ def main():
                     except RuntimeError as error:
                         differences.append(float("nan"))
                         print(f"{stem} object {fruit['id']} crop {c}: {error}", file=sys.stderr)
-                per_object.append({"frame": stem, "id": fruit["id"], "volume_cm3": whole,
-                                   "differences": differences})
-                print(f"{stem} object {fruit['id']} ({whole:.1f} cm^3): " +
+                truth = matching_truth(fruit["centroid_m"], truths)
+                kind = "unmatched" if truth is None else "fruit" if truth["fruit"] else "distractor"
+                per_object.append({"frame": stem, "id": fruit["id"], "kind": kind,
+                                   "volume_cm3": whole, "differences": differences})
+                print(f"{stem} object {fruit['id']} ({kind}, {whole:.1f} cm^3): " +
                       " ".join(f"{100 * x:+.1f}%" for x in differences), file=sys.stderr)
 
     def agrees(o):
@@ -120,6 +129,8 @@ def main():
         "frames": len(stems),
         "objects": len(per_object),
         "agree_within_5pct": sum(agrees(o) for o in per_object),
+        "fruit": sum(o["kind"] == "fruit" for o in per_object),
+        "fruit_agree_within_5pct": sum(agrees(o) for o in per_object if o["kind"] == "fruit"),
         "crops": sum(len(o["differences"]) for o in per_object),
         "crops_refused": sum(x != x for o in per_object for x in o["differences"]),
         "median_abs_difference": statistics.median(abs(x) for x in every) if every else None,
@@ -127,7 +138,8 @@ def main():
     }
     print(json.dumps(summary))
     print(f"objects whose five crops agree within 5%: {summary['agree_within_5pct']} of "
-          f"{summary['objects']}; crops' |difference| median "
+          f"{summary['objects']} (fruit {summary['fruit_agree_within_5pct']} of "
+          f"{summary['fruit']}); crops' |difference| median "
           f"{100 * (summary['median_abs_difference'] or 0):.2f}%, max "
           f"{100 * (summary['max_abs_difference'] or 0):.2f}%, {summary['crops_refused']} refused")
     if args.json:

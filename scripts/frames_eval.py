@@ -56,6 +56,30 @@ def project(intrinsics, p):
             intrinsics["fy"] * p[1] / p[2] + intrinsics["cy"])
 
 
+def truth_objects(binary, root, entry, cache):
+    """The objects of one view's poses.json entry: mesh, volume, camera-frame box centre and
+    half-diagonal, whether it is a fruit (distractor meshes say so in their name)."""
+    truths = []
+    for obj in entry["objects"]:
+        volume, vertices = mesh_facts(binary, os.path.join(root, obj["mesh"]), cache)
+        points = [transform(obj["T_camera_model"], v) for v in vertices]
+        lo = [min(p[k] for p in points) for k in range(3)]
+        hi = [max(p[k] for p in points) for k in range(3)]
+        centre = tuple((a + b) / 2 for a, b in zip(lo, hi))
+        half = sum((b - a) ** 2 for a, b in zip(lo, hi)) ** 0.5 / 2
+        truths.append({"mesh": obj["mesh"], "volume": volume, "centre": centre, "half": half,
+                       "fruit": "distractor" not in obj["mesh"], "matched": []})
+    return truths
+
+
+def matching_truth(centroid, truths):
+    """The truth object whose box centre lies nearest a reported centroid, when within its
+    half-diagonal plus MATCH_SLACK_M; else None."""
+    best = min(truths, key=lambda t: sum((a - b) ** 2 for a, b in zip(centroid, t["centre"])))
+    d = sum((a - b) ** 2 for a, b in zip(centroid, best["centre"])) ** 0.5
+    return best if d <= best["half"] + MATCH_SLACK_M else None
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("dataset")
@@ -78,21 +102,10 @@ def main():
         report = json.loads(run([args.fruitmesh, "estimate", png, "--intrinsics", intrinsics_path,
                                  "--all", "--json"]))
         counts["frames"] += 1
-        truths = []
-        for obj in entry["objects"]:
-            volume, vertices = mesh_facts(args.fruitmesh, os.path.join(root, obj["mesh"]), cache)
-            points = [transform(obj["T_camera_model"], v) for v in vertices]
-            lo = [min(p[k] for p in points) for k in range(3)]
-            hi = [max(p[k] for p in points) for k in range(3)]
-            centre = tuple((a + b) / 2 for a, b in zip(lo, hi))
-            half = sum((b - a) ** 2 for a, b in zip(lo, hi)) ** 0.5 / 2
-            truths.append({"mesh": obj["mesh"], "volume": volume, "centre": centre, "half": half,
-                           "fruit": "distractor" not in obj["mesh"], "matched": []})
+        truths = truth_objects(args.fruitmesh, root, entry, cache)
         for found in report["fruits"]:
-            c = found["centroid_m"]
-            best = min(truths, key=lambda t: sum((a - b) ** 2 for a, b in zip(c, t["centre"])))
-            d = sum((a - b) ** 2 for a, b in zip(c, best["centre"])) ** 0.5
-            if d <= best["half"] + MATCH_SLACK_M:
+            best = matching_truth(found["centroid_m"], truths)
+            if best is not None:
                 best["matched"].append(found)
             else:
                 counts["unmatched_objects"] += 1
