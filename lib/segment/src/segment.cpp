@@ -222,13 +222,23 @@ class TableBand {
                            std::vector<std::size_t> ranks) {
     std::sort(ranks.begin(), ranks.end());
     ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
-    auto first = zr.begin();
-    for (std::size_t rank : ranks) {
-      if (rank >= zr.size()) break;
-      const auto nth = zr.begin() + static_cast<std::ptrdiff_t>(rank);
-      std::nth_element(first, nth, zr.end());
-      first = nth + 1;
-    }
+    ranks.erase(std::lower_bound(ranks.begin(), ranks.end(), zr.size()), ranks.end());
+    select_between(zr, zr.begin(), zr.end(), ranks.begin(), ranks.end());
+  }
+  /// Multiple selection: the middle rank of [rank_first, rank_last) put in place within
+  /// [first, last), then each side's ranks within their side; every element is passed about
+  /// log2(ranks) times instead of once per rank.
+  static void select_between(std::vector<std::pair<double, double>>& zr,
+                             std::vector<std::pair<double, double>>::iterator first,
+                             std::vector<std::pair<double, double>>::iterator last,
+                             std::vector<std::size_t>::const_iterator rank_first,
+                             std::vector<std::size_t>::const_iterator rank_last) {
+    if (rank_first == rank_last) return;
+    const auto middle = rank_first + (rank_last - rank_first) / 2;
+    const auto nth = zr.begin() + static_cast<std::ptrdiff_t>(*middle);
+    std::nth_element(first, nth, last);
+    select_between(zr, first, nth, rank_first, middle);
+    select_between(zr, nth + 1, last, middle + 1, rank_last);
   }
   /// The robust sigma of the residuals of zr[begin, end).
   static double robust_sigma(const std::vector<std::pair<double, double>>& zr, std::size_t begin,
