@@ -2,6 +2,7 @@
 # above it.
 add_subdirectory(core)
 add_subdirectory(cgal_bridge)
+add_subdirectory(embree_bridge)
 add_subdirectory(volume)
 add_subdirectory(segment)
 add_subdirectory(frame)

@@ -15,4 +15,5 @@ fruitmesh_add_module(rig
     src/synthetic.cpp
     src/view_output.cpp
   PUBLIC fruitmesh::core
-  PRIVATE embree nlohmann_json::nlohmann_json JPEG::JPEG)
+  PRIVATE embree nlohmann_json::nlohmann_json JPEG::JPEG
+          $<BUILD_INTERFACE:fruitmesh::embree_bridge>)  # headers only, never installed

@@ -17,7 +17,8 @@ fruitmesh_add_module(volume
     src/tetgen_volume.cpp
   PUBLIC fruitmesh::core
   PRIVATE ${FRUITMESH_GMPXX_LIBRARY} ${FRUITMESH_GMP_LIBRARY} CGAL::CGAL embree ${TETGEN_LIBRARY}
-          $<BUILD_INTERFACE:fruitmesh::cgal_bridge>)  # headers only, never installed
+          $<BUILD_INTERFACE:fruitmesh::cgal_bridge>  # headers only, never installed
+          $<BUILD_INTERFACE:fruitmesh::embree_bridge>)
 target_include_directories(fruitmesh_volume PRIVATE ${FRUITMESH_GMPXX_INCLUDE_DIR}
                                                     ${TETGEN_INCLUDE_DIR})
 target_compile_definitions(fruitmesh_volume PRIVATE TETLIBRARY)

@@ -1,7 +1,8 @@
 #pragma once
-// The one place the rig talks to Embree: a device and a scene of triangle meshes, queried with
-// single rays. Embree works in float; every hit is refined here in double against the hit
-// triangle's plane, so a hit point lies on its triangle to double rounding, not float's.
+// The rig's scene of triangle meshes, queried with single rays and coherent streams, over the
+// Embree bridge (fruitmesh/detail/embree.hpp). Embree works in float; every hit is refined here
+// in double against the hit triangle's plane, so a hit point lies on its triangle to double
+// rounding, not float's.
 
 #include <embree3/rtcore.h>
 
@@ -11,21 +12,11 @@
 #include <vector>
 
 #include "fruitmesh/core/mesh.hpp"
+#include "fruitmesh/detail/embree.hpp"
 
 namespace fruitmesh::rig::detail {
 
-/// An Embree device with a fixed number of build threads ("threads=N" in its configuration).
-class EmbreeDevice {
- public:
-  explicit EmbreeDevice(int threads);
-  ~EmbreeDevice();
-  EmbreeDevice(const EmbreeDevice&) = delete;
-  EmbreeDevice& operator=(const EmbreeDevice&) = delete;
-  RTCDevice get() const { return device_; }
-
- private:
-  RTCDevice device_ = nullptr;
-};
+using fruitmesh::detail::EmbreeDevice;
 
 /// A ray hit: which mesh and triangle, where along the ray, and Embree's barycentrics.
 struct RayHit {

@@ -219,7 +219,7 @@ PileResult build_pile(const std::vector<const Mesh*>& fruits, const PileParams& 
   }
   const double drop_radius =
       params.drop_radius_factor * largest_extent * std::sqrt(static_cast<double>(fruits.size()));
-  const auto device = std::make_shared<const detail::EmbreeDevice>(params.threads);
+  const auto device = std::make_shared<const detail::EmbreeDevice>(params.threads, "rig");
   detail::Random rng(
       detail::mix_seed(params.seed, static_cast<std::uint64_t>(detail::Stream::kPile)));
 

@@ -77,7 +77,7 @@ struct Renderer::Impl {
   RenderParams params;
 
   Impl(const Scene& scene, const RenderParams& p)
-      : device(std::make_shared<detail::EmbreeDevice>(p.threads)),
+      : device(std::make_shared<detail::EmbreeDevice>(p.threads, "rig")),
         rays(device),
         table(scene.table),
         table_color(scene.table_color),

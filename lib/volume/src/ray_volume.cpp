@@ -1,15 +1,15 @@
 #include "fruitmesh/volume/ray_volume.hpp"
 
-#include <embree3/rtcore.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/detail/embree.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -56,7 +56,7 @@ Vec3 vote_direction(int k, int count) {
 }  // namespace
 
 struct RayCaster::Impl {
-  RTCDevice device = nullptr;
+  std::unique_ptr<detail::EmbreeDevice> device;
   RTCScene scene = nullptr;
   Vec3 centre = Vec3::Zero();        ///< bounding-box centre, subtracted from every vertex
   Eigen::AlignedBox3d local_bounds;  ///< bounds relative to centre
@@ -66,7 +66,6 @@ struct RayCaster::Impl {
 
   ~Impl() {
     if (scene != nullptr) rtcReleaseScene(scene);
-    if (device != nullptr) rtcReleaseDevice(device);
   }
 
   /// Every crossing of the ray, sorted, one per place the surface is crossed: hits of the same
@@ -77,17 +76,7 @@ struct RayCaster::Impl {
     CollectContext context;
     rtcInitIntersectContext(&context.context);
     context.triangles = &triangles;
-    RTCRayHit ray{};
-    ray.ray.org_x = static_cast<float>(origin.x());
-    ray.ray.org_y = static_cast<float>(origin.y());
-    ray.ray.org_z = static_cast<float>(origin.z());
-    ray.ray.dir_x = static_cast<float>(direction.x());
-    ray.ray.dir_y = static_cast<float>(direction.y());
-    ray.ray.dir_z = static_cast<float>(direction.z());
-    ray.ray.tnear = 0.0f;
-    ray.ray.tfar = std::numeric_limits<float>::infinity();
-    ray.ray.mask = 0xffffffffu;
-    ray.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit ray = detail::embree_ray(origin, direction);
     rtcIntersect1(scene, &context.context, &ray);
 
     std::sort(triangles.begin(), triangles.end());
@@ -101,7 +90,7 @@ struct RayCaster::Impl {
       const double denominator = normal.dot(direction);
       // Edge-on triangles (the ray lies in their plane) cross nothing: their neighbours do.
       if (!(std::abs(denominator) > 1e-12 * normal.norm())) continue;
-      const double t = normal.dot(a - origin) / denominator;
+      const double t = detail::ray_plane_t(a, normal, origin, direction);
       if (t < 0) continue;  // Embree's float ray can meet a triangle the double ray has passed
       out.push_back({t, denominator > 0 ? 1 : -1});
     }
@@ -154,29 +143,10 @@ RayCaster::RayCaster(const Mesh& mesh, int threads) : impl_(std::make_unique<Imp
   m.faces = mesh.faces;
   m.local_bounds = Eigen::AlignedBox3d(bounds.min() - m.centre, bounds.max() - m.centre);
 
-  const std::string config = "threads=" + std::to_string(threads);
-  m.device = rtcNewDevice(config.c_str());
-  if (m.device == nullptr) throw Error("ray casting: cannot create an Embree device");
-  m.scene = rtcNewScene(m.device);
-  rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_MEDIUM);
-  RTCGeometry geometry = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                        m.vertices.size()));
-  auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.faces.size()));
-  if (v == nullptr || f == nullptr) {
-    rtcReleaseGeometry(geometry);
-    throw Error("ray casting: Embree cannot allocate a mesh of " + std::to_string(m.faces.size()) +
-                " triangles");
-  }
-  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
-    for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(m.vertices[i][k]);
-  }
-  for (std::size_t i = 0; i < m.faces.size(); ++i) {
-    for (int k = 0; k < 3; ++k) f[3 * i + k] = m.faces[i][k];
-  }
+  m.device = std::make_unique<detail::EmbreeDevice>(threads, "ray casting");
+  m.scene = detail::new_robust_scene(m.device->get());
+  RTCGeometry geometry =
+      detail::new_triangle_geometry(m.device->get(), m.vertices, m.faces, "ray casting");
   rtcSetGeometryIntersectFilterFunction(geometry, collect_hit);
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(m.scene, geometry);
