@@ -2,7 +2,9 @@
 # Installs the Debian 12 packages fruitmesh builds with (docs/architecture.md, "Building on
 # Debian 12"), as root or through sudo, and only those that are missing.
 #   scripts/install-deps.sh          build and test dependencies
-#   scripts/install-deps.sh --fuzz   also clang and its sanitizer/fuzzer runtimes
+#   scripts/install-deps.sh --fuzz   also clang and its sanitizer/fuzzer runtimes (for
+#                                    scripts/run-fuzz.sh and scripts/sanitize.sh; --sanitize
+#                                    is the same)
 #   scripts/install-deps.sh --peers  also Open3D and PCL, for the comparison scripts in bench/
 set -euo pipefail
 
@@ -12,7 +14,7 @@ packages=(cmake g++ make ccache libcgal-dev libopenmesh-dev libeigen3-dev libemb
   pybind11-dev python3-dev python3-pytest python3-numpy clang-format)
 for arg in "$@"; do
   case "$arg" in
-    --fuzz) packages+=(clang libclang-rt-14-dev) ;;
+    --fuzz | --sanitize) packages+=(clang libclang-rt-14-dev) ;;
     --peers) packages+=(python3-open3d libpcl-dev) ;;
     *) echo "install-deps.sh: unknown option '$arg'" >&2; exit 2 ;;
   esac
