@@ -31,8 +31,6 @@ if(FRUITMESH_FUZZ)
   # so that the fuzzer records them as crashes.
   add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
-  # The libFuzzer convention: code may skip checksums that would stop mutated inputs early.
-  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -95,12 +95,6 @@ bool read_header(png_structp png, png_infop info, PngContext* context, int max_s
   // arrives after the last row, which libpng would only warn about, handing out the changed
   // pixels (test_png's kStoredBadChecksum).
   png_set_benign_errors(png, 0);
-#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-  // Fuzz builds only (tests/fuzz): mutated chunks keep their wrong CRCs, so that the fuzzer's
-  // inputs reach the decoding behind them instead of stopping at the first checksum.
-  png_set_crc_action(png, PNG_CRC_QUIET_USE, PNG_CRC_QUIET_USE);
-  png_set_option(png, PNG_IGNORE_ADLER32, PNG_OPTION_ON);
-#endif
   png_read_info(png, info);
   header->width = png_get_image_width(png, info);
   header->height = png_get_image_height(png, info);
