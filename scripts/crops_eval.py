@@ -74,12 +74,13 @@ def main():
 
     with open(os.path.join(args.dataset, "manifest.csv")) as f:
         views = [line.split(",")[0] for line in f.read().splitlines()[1:] if line]
-    stems = [os.path.splitext(os.path.basename(v))[0] for v in views][: args.frames]
+    views = views[: args.frames]
+    stems = [os.path.splitext(os.path.basename(v))[0] for v in views]
     with open(os.path.join(args.dataset, "poses.json")) as f:
         poses = json.load(f)
     per_object, meshes = [], {}
     with tempfile.TemporaryDirectory() as tmp:
-        for stem in stems:
+        for view, stem in zip(views, stems):
             png = os.path.join(args.dataset, "depth", stem + ".png")
             intr = os.path.join(args.dataset, "depth", stem + ".json")
             frame = json.loads(run([args.fruitmesh, "estimate", png, "--intrinsics", intr,
@@ -91,8 +92,7 @@ def main():
                  "--encoding", "ascii"])
             points = read_xyz(xyz)
             pixels = [(k["fx"] * x / z + k["cx"], k["fy"] * y / z + k["cy"]) for x, y, z in points]
-            truths = truth_objects(args.fruitmesh, args.dataset, poses[views[stems.index(stem)]],
-                                   meshes)
+            truths = truth_objects(args.fruitmesh, args.dataset, poses[view], meshes)
             for fruit in frame["fruits"]:
                 box = fruit.get("bbox_px")
                 if fruit.get("volume_cm3") is None or box is None:
@@ -129,17 +129,21 @@ def main():
         "frames": len(stems),
         "objects": len(per_object),
         "agree_within_5pct": sum(agrees(o) for o in per_object),
-        "fruit": sum(o["kind"] == "fruit" for o in per_object),
-        "fruit_agree_within_5pct": sum(agrees(o) for o in per_object if o["kind"] == "fruit"),
+    }
+    for kind in ("fruit", "distractor", "unmatched"):
+        summary[kind] = sum(o["kind"] == kind for o in per_object)
+        summary[kind + "_agree_within_5pct"] = sum(agrees(o) for o in per_object if o["kind"] == kind)
+    summary.update({
         "crops": sum(len(o["differences"]) for o in per_object),
         "crops_refused": sum(x != x for o in per_object for x in o["differences"]),
         "median_abs_difference": statistics.median(abs(x) for x in every) if every else None,
         "max_abs_difference": max(abs(x) for x in every) if every else None,
-    }
+    })
     print(json.dumps(summary))
     print(f"objects whose five crops agree within 5%: {summary['agree_within_5pct']} of "
           f"{summary['objects']} (fruit {summary['fruit_agree_within_5pct']} of "
-          f"{summary['fruit']}); crops' |difference| median "
+          f"{summary['fruit']}, distractors {summary['distractor_agree_within_5pct']} of "
+          f"{summary['distractor']}, unmatched {summary['unmatched']}); crops' |difference| median "
           f"{100 * (summary['median_abs_difference'] or 0):.2f}%, max "
           f"{100 * (summary['max_abs_difference'] or 0):.2f}%, {summary['crops_refused']} refused")
     if args.json:

@@ -94,7 +94,7 @@ def main():
     bad = os.path.join(ROOT, "tests", "data", "bad")
     prefixes = {"ply_": ("ply_cloud", "ply_mesh"), "pcd_": ("pcd",), "obj_": ("obj",),
                 "off_": ("off",), "stl_": ("stl",), "depth_": ("depth_png",),
-                "intrinsics_": ("intrinsics",), "xyz_": ("xyz",)}
+                "intrinsics_": ("intrinsics",), "xyz_": ("xyz",), "xyzn_": ("xyzn",)}
     for name in sorted(os.listdir(bad)):
         for prefix, targets in prefixes.items():
             if name.startswith(prefix):

@@ -18,13 +18,16 @@
 
 namespace fruitmesh::fuzz {
 
-/// Every reader of a file a user hands fruitmesh, in the order of FRUITMESH_FUZZ_READER.
+/// Every reader of a file a user hands fruitmesh, in the order of tests/fuzz/CMakeLists.txt's
+/// FRUITMESH_FUZZ_READERS (FRUITMESH_FUZZ_READER is a target's index here).
 inline constexpr std::array<std::string_view, 13> kFuzzTargets = {
     "ply_cloud", "pcd",       "xyz",       "xyzn",      "ply_mesh",   "obj",     "off",
     "stl",       "depth_png", "label_png", "color_png", "intrinsics", "manifest"};
 
-/// Images larger than this a side are refused: a lying header must not make the fuzzer
-/// allocate gigabytes (the readers' own cap, 16384, is tested in tests/core).
+/// Label and colour images larger than this a side are refused, as their callers' own caps
+/// refuse larger ones (the files' readers allow 16384, tested in tests/core): a lying header
+/// must not make the fuzzer allocate gigabytes. The depth reader keeps its own cap: decode_png
+/// allocates no more pixels than its deflate-ratio bound lets the file's bytes hold.
 inline constexpr int kFuzzMaxSide = 2048;
 
 /// Parses `bytes` as target `index` of kFuzzTargets.
@@ -33,6 +36,9 @@ inline void parse_input(std::size_t index, std::string_view bytes) {
                                                   CloudFormat::kXyz, CloudFormat::kXyzn};
   constexpr std::array<MeshFormat, 4> kMeshes = {MeshFormat::kPly, MeshFormat::kObj,
                                                  MeshFormat::kOff, MeshFormat::kStl};
+  static_assert(kFuzzTargets[0] == "ply_cloud" && kFuzzTargets[3] == "xyzn" &&
+                    kFuzzTargets[4] == "ply_mesh" && kFuzzTargets[7] == "stl",
+                "the cloud and mesh targets come first, in kClouds' and kMeshes' order");
   const std::string name = "fuzz";
   if (index < kClouds.size()) {
     parse_cloud(bytes, kClouds[index], name);

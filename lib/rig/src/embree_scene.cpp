@@ -1,7 +1,6 @@
 #include "embree_scene.hpp"
 
 #include <cmath>
-#include <string>
 
 #include "fruitmesh/core/error.hpp"
 
@@ -53,7 +52,7 @@ double RayScene::refine(const RayHit& hit, const Vec3& origin, const Vec3& direc
   const Triangle& tri = mesh.faces[hit.triangle];
   const Vec3& a = mesh.vertices[tri[0]];
   const Vec3 normal = (mesh.vertices[tri[1]] - a).cross(mesh.vertices[tri[2]] - a);
-  const double t = fruitmesh::detail::ray_plane_t(a, normal, origin, direction);
+  const double t = fruitmesh::detail::ray_plane_depth(a, normal, origin, direction);
   // Keep Embree's t when the ray lies in the plane (t not finite) or meets it so obliquely that
   // the refinement is no better.
   return std::isfinite(t) && std::abs(t - hit.t) <= 1e-6 * (1.0 + std::abs(hit.t)) ? t : hit.t;

@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <memory>
-#include <string>
 #include <thread>
 #include <vector>
 
@@ -90,7 +88,7 @@ struct RayCaster::Impl {
       const double denominator = normal.dot(direction);
       // Edge-on triangles (the ray lies in their plane) cross nothing: their neighbours do.
       if (!(std::abs(denominator) > 1e-12 * normal.norm())) continue;
-      const double t = detail::ray_plane_t(a, normal, origin, direction);
+      const double t = detail::ray_plane_depth(a, normal, origin, direction);
       if (t < 0) continue;  // Embree's float ray can meet a triangle the double ray has passed
       out.push_back({t, denominator > 0 ? 1 : -1});
     }

@@ -1,9 +1,10 @@
 #pragma once
-// The one place fruitmesh talks to Embree's C API (the rig's renderer and the volume module's
-// ray caster): a device, triangle geometry from the library's mesh type, and rays. Embree works
-// in float; the callers refine hits in double against the hit triangle's plane
-// (ray_plane_t). Header-only and private to the modules that use Embree (target
-// fruitmesh::embree_bridge): Embree stays out of every public header.
+// What the rig's renderer and the volume module's ray caster both need from Embree's C API,
+// written once: a device, a robust scene, triangle geometry from the library's mesh type, and
+// rays. Each keeps its own queries (first hits, streams, every crossing). Embree works in float;
+// the callers refine hits in double against the hit triangle's plane (ray_plane_depth).
+// Header-only and private to the modules that use Embree (target fruitmesh::embree_bridge):
+// Embree stays out of every public header.
 
 #include <embree3/rtcore.h>
 
@@ -21,7 +22,7 @@ namespace fruitmesh::detail {
 /// `who` begins its error messages ("rig", "ray casting").
 class EmbreeDevice {
  public:
-  EmbreeDevice(int threads, const std::string& who) {
+  explicit EmbreeDevice(int threads, const std::string& who) {
     if (threads < 1) throw Error(who + ": thread count must be at least 1");
     const std::string config = "threads=" + std::to_string(threads);
     device_ = rtcNewDevice(config.c_str());
@@ -90,8 +91,8 @@ inline RTCRayHit embree_ray(const Vec3& origin, const Vec3& direction, double t_
 /// Where origin + t direction meets the plane of triangle (a, b, c), in double: the hit's depth
 /// to double rounding where Embree's is float's. `normal` is (b - a) x (c - a), unnormalised;
 /// the ratio is infinite or NaN for a ray in the plane, which each caller treats its own way.
-inline double ray_plane_t(const Vec3& a, const Vec3& normal, const Vec3& origin,
-                          const Vec3& direction) {
+inline double ray_plane_depth(const Vec3& a, const Vec3& normal, const Vec3& origin,
+                              const Vec3& direction) {
   return normal.dot(a - origin) / normal.dot(direction);
 }
 
