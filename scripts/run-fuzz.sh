@@ -6,9 +6,10 @@
 #     --runs N      executions per target (default: --seconds 60)
 #     --keep        merge the inputs that reached new code back into tests/fuzz/corpus
 #     TARGET...     some of the targets (default: all of tests/fuzz/fuzz_parsers.hpp's)
-# Prints one line per target with its executions and rate; exits non-zero if any target
-# crashed, leaving the input as build-fuzz/crash-<target>-* (copy it into the corpus: the
-# corpus replay test, tests/fuzz/test_fuzz_corpus.cpp, then fails until it is fixed).
+# Prints one line per target with its executions, seconds and rate; exits non-zero if any
+# target crashed, leaving the input as build-fuzz/crash-<target>-* (copy it into the corpus:
+# the corpus replay test, tests/fuzz/test_fuzz_corpus.cpp, then fails until it is fixed). The
+# targets are tests/fuzz/fuzz_parsers.hpp's kFuzzTargets, built by tests/fuzz/CMakeLists.txt.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-fuzz"
@@ -34,6 +35,10 @@ cmake --build "$build" -j"$(nproc)" --target fuzz_targets > "$build/build.log"
 status=0
 for target in "${targets[@]}"; do
   seeds="$root/tests/fuzz/corpus/$target"
+  if [ ! -x "$build/tests/fuzz/fuzz_$target" ] || [ ! -d "$seeds" ]; then
+    echo "run-fuzz.sh: no target '$target' (or no corpus folder $seeds)" >&2
+    exit 2
+  fi
   work="$build/corpus/$target"
   mkdir -p "$work"
   log="$build/fuzz_$target.log"
@@ -50,10 +55,12 @@ for target in "${targets[@]}"; do
   fi
   seconds=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')
-  printf '%-11s %-6s %11s execs in %6ss\n' "$target" "$result" "$execs" "$seconds"
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')
+  printf '%-11s %-6s %11s execs in %6ss, %s a second\n' "$target" "$result" "$execs" "$seconds" \
+    "$rate"
   if [ "$keep" = 1 ] && [ "$result" = ok ]; then
     "$build/tests/fuzz/fuzz_$target" -merge=1 -max_len=4096 "$seeds" "$work" \
-      > "$build/merge_$target.log" 2>&1
+      > "$build/merge_$target.log" 2>&1 || { echo "run-fuzz.sh: merging $target failed" >&2; status=1; }
   fi
 done
 exit $status
