@@ -5,11 +5,11 @@
 #   scripts/run-fuzz.sh [--runs N | --seconds S] [--keep] [TARGET...]
 #     --runs N      executions per target (default: --seconds 60)
 #     --keep        merge the inputs that reached new code back into tests/fuzz/corpus
-#     TARGET...     some of the targets (default: all of tests/fuzz/fuzz_parsers.hpp's)
+#     TARGET...     some of the targets (default: every folder of tests/fuzz/corpus)
 # Prints one line per target with its executions, seconds and rate; exits non-zero if any
 # target crashed, leaving the input as build-fuzz/crash-<target>-* (copy it into the corpus:
 # the corpus replay test, tests/fuzz/test_fuzz_corpus.cpp, then fails until it is fixed). The
-# targets are tests/fuzz/fuzz_parsers.hpp's kFuzzTargets, built by tests/fuzz/CMakeLists.txt.
+# targets are tests/fuzz/fuzz_parsers.hpp's kFuzzTargets, one per corpus folder.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-fuzz"
@@ -25,7 +25,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(ply_cloud pcd xyz xyzn ply_mesh obj off stl depth_png label_png color_png intrinsics manifest)
+  for folder in "$root"/tests/fuzz/corpus/*/; do targets+=("$(basename "$folder")"); done
 fi
 mkdir -p "$build"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -6,35 +6,29 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/file_io.hpp"
 #include "fuzz/fuzz_parsers.hpp"
 
 namespace fruitmesh {
 namespace {
 
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-class FuzzCorpus : public ::testing::TestWithParam<std::size_t> {};
+class FuzzCorpus : public ::testing::TestWithParam<fuzz::FuzzTarget> {};
 
 TEST_P(FuzzCorpus, EveryFileParsesOrIsRefusedWithAnError) {
-  const std::string_view target = fuzz::kFuzzTargets[GetParam()];
+  const fuzz::FuzzTarget& target = GetParam();
   const std::filesystem::path dir =
-      std::filesystem::path(FRUITMESH_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / target;
+      std::filesystem::path(FRUITMESH_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / target.name;
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir << " is missing";
   std::size_t files = 0, parsed = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (!entry.is_regular_file()) continue;
     ++files;
-    const std::string bytes = slurp(entry.path());
+    const MappedFile file(entry.path());
     try {
-      fuzz::parse_input(GetParam(), bytes);
+      target.parse(file.bytes());
       ++parsed;
     } catch (const Error&) {
       // refused with one clear error: the contract
@@ -47,10 +41,19 @@ TEST_P(FuzzCorpus, EveryFileParsesOrIsRefusedWithAnError) {
   EXPECT_GT(parsed, 0u) << dir << ": no file parses";
 }
 
-INSTANTIATE_TEST_SUITE_P(Readers, FuzzCorpus,
-                         ::testing::Range<std::size_t>(0, fuzz::kFuzzTargets.size()),
-                         [](const ::testing::TestParamInfo<std::size_t>& target) {
-                           return std::string(fuzz::kFuzzTargets[target.param]);
+// The fuzz build makes one target per corpus folder (tests/fuzz/CMakeLists.txt).
+TEST(FuzzCorpusFolders, EachNamesAReader) {
+  const std::filesystem::path root =
+      std::filesystem::path(FRUITMESH_SOURCE_DIR) / "tests" / "fuzz" / "corpus";
+  for (const auto& entry : std::filesystem::directory_iterator(root)) {
+    if (!entry.is_directory()) continue;
+    EXPECT_NO_THROW(fuzz::fuzz_target(entry.path().filename().string())) << entry.path();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Readers, FuzzCorpus, ::testing::ValuesIn(fuzz::kFuzzTargets),
+                         [](const ::testing::TestParamInfo<fuzz::FuzzTarget>& target) {
+                           return std::string(target.param.name);
                          });
 
 }  // namespace
