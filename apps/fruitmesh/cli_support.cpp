@@ -53,11 +53,12 @@ void print_json(const Json& json) {
 
 void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
   command.add_option("--method", o.method,
-                     "heightfield-scaled (default: the height field and the fruit shape factor, "
-                     "mirror-hull without a table or past 25 degrees of view), mirror-hull "
-                     "(paper 000), revolution, hull, alpha, mirror-alpha, wrap, mirror-wrap, "
-                     "poisson, mirror-poisson, afront, mirror-afront or heightfield "
-                     "(docs/pipeline.md, docs/strategies.md)");
+                     "One of " + offered_strategy_names() + "; default " + o.method +
+                         " (the height field and the fruit shape factor, mirror-hull without "
+                         "a table or past " +
+                         std::to_string(static_cast<int>(kHeightfieldMaxTiltDeg)) +
+                         " degrees of view); mirror-hull is paper 000's "
+                         "(docs/pipeline.md, docs/strategies.md)");
   command
       .add_option("--sor-alpha", o.sor_alpha,
                   "Statistical outlier band, sigmas (eqs. 1-3; default 3)")
@@ -78,7 +79,7 @@ void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
 
 EstimateParams estimate_params(const PipelineOptions& o) {
   EstimateParams params;
-  params.method = volume_method_from_name(o.method);
+  params.strategy = strategy_from_name(o.method);
   params.segment.outliers.alpha = o.sor_alpha;
   params.segment.veil.max_incidence_deg = o.veil_deg;
   params.smoothing_k = o.smoothing_k;

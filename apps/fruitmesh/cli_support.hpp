@@ -38,7 +38,7 @@ class Stopwatch {
 
 /// The pipeline settings estimate, batch and evaluate share; the defaults are the library's.
 struct PipelineOptions {
-  std::string method = volume_method_name(EstimateParams{}.method);
+  std::string method = strategy_name(EstimateParams{}.strategy);
   double sor_alpha = EstimateParams{}.segment.outliers.alpha;
   double veil_deg = EstimateParams{}.segment.veil.max_incidence_deg;
   std::size_t smoothing_k = EstimateParams{}.smoothing_k;

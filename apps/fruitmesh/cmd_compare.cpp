@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,10 +38,14 @@ struct CompareOptions {
 
 // The named methods, or every method (Poisson's mesher is capped, so a data set is safe:
 // docs/strategies.md).
-std::vector<VolumeMethod> chosen_methods(const CompareOptions& o) {
-  if (o.methods.empty()) return all_volume_methods();
-  std::vector<VolumeMethod> methods;
-  for (const std::string& name : o.methods) methods.push_back(volume_method_from_name(name));
+std::vector<NamedStrategy> chosen_methods(const CompareOptions& o) {
+  const std::span<const NamedStrategy> offered = offered_strategies();
+  if (o.methods.empty()) return {offered.begin(), offered.end()};
+  std::vector<NamedStrategy> methods;
+  for (const std::string& name : o.methods) {
+    const Strategy strategy = strategy_from_name(name);
+    methods.push_back({strategy_name(strategy), strategy});
+  }
   return methods;
 }
 
@@ -68,9 +73,9 @@ std::filesystem::path meshes_directory(const std::string& dir) {
 
 /// Writes a strategy's closed mesh as <method>.ply in `dir` and returns that file name, which
 /// the JSON's `mesh` holds (relative to its `meshes_dir`).
-std::string write_strategy_mesh(const std::filesystem::path& dir, VolumeMethod method,
+std::string write_strategy_mesh(const std::filesystem::path& dir, const NamedStrategy& method,
                                 const Mesh& mesh) {
-  const std::string file = std::string(volume_method_name(method)) + ".ply";
+  const std::string file = std::string(method.name) + ".ply";
   write_mesh(dir / file, mesh);
   return file;
 }
@@ -86,13 +91,13 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
     std::printf("%-18s %11s %9s %10s %9s %9s  %s\n", "method", "volume_cm3", "rel_err",
                 "watertight", "vertices", "ms", "error");
   }
-  for (const VolumeMethod method : chosen_methods(o)) {
+  for (const NamedStrategy& method : chosen_methods(o)) {
     EstimateParams params;
-    params.method = method;
+    params.strategy = method.strategy;
     params.segment.support = support_from_name(o.support);
     Stopwatch clock;
     Json row;
-    row["method"] = volume_method_name(method);
+    row["method"] = method.name;
     std::optional<EstimateResult> estimated;
     try {
       estimated = estimate_fruit(cloud, params);
@@ -100,8 +105,8 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
       row["status"] = "error";
       row["error"] = e.what();
       if (!o.json) {
-        std::printf("%-18s %11s %9s %10s %9s %9.1f  %s\n", volume_method_name(method), "-", "-",
-                    "no", "-", clock.elapsed_ms(), e.what());
+        std::printf("%-18s %11s %9s %10s %9s %9.1f  %s\n", method.name, "-", "-", "no", "-",
+                    clock.elapsed_ms(), e.what());
       }
     }
     if (estimated) {
@@ -122,8 +127,8 @@ void compare_one(const CompareOptions& o, const std::optional<double>& truth_cm3
         // Rounded to two decimals, as the manifest table's bias is.
         char rel_text[32] = "-";
         if (rel) std::snprintf(rel_text, sizeof rel_text, "%.2f%%", *rel * 100);
-        std::printf("%-18s %11.3f %9s %10s %9zu %9.1f\n", volume_method_name(method), volume,
-                    rel_text, yes_no(result.watertight), result.mesh_camera.num_vertices(), ms);
+        std::printf("%-18s %11.3f %9s %10s %9zu %9.1f\n", method.name, volume, rel_text,
+                    yes_no(result.watertight), result.mesh_camera.num_vertices(), ms);
       }
     }
     rows.push_back(row);
@@ -172,9 +177,9 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
     std::printf("%-18s %6s %11s %9s %9s %9s %10s  %s\n", "method", "ok", "watertight", "bias",
                 "spread", "mean|e|", "median_ms", "failures");
   }
-  for (const VolumeMethod method : chosen_methods(o)) {
+  for (const NamedStrategy& method : chosen_methods(o)) {
     BatchParams params;
-    params.estimate.method = method;
+    params.estimate.strategy = method.strategy;
     params.estimate.segment.support = support_from_name(o.support);
     params.jobs = o.jobs;
     const std::vector<SampleOutcome> outcomes = run_batch(files, params);
@@ -206,7 +211,7 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
       failure_list.push_back({{"reason", reason}, {"count", count}});
     }
     Json row;
-    row["method"] = volume_method_name(method);
+    row["method"] = method.name;
     row["samples"] = outcomes.size();
     row["ok"] = ok;
     row["watertight"] = watertight;
@@ -227,8 +232,8 @@ void compare_manifest(const CompareOptions& o, const std::optional<double>& trut
     rows.push_back(row);
     if (!o.json) {
       std::printf(
-          "%-18s %6zu %10.1f%% %8.2f%% %8.2f%% %8.2f%% %10.1f  %zu\n", volume_method_name(method),
-          ok, outcomes.empty() ? 0.0 : 100.0 * as_double(watertight) / as_double(outcomes.size()),
+          "%-18s %6zu %10.1f%% %8.2f%% %8.2f%% %8.2f%% %10.1f  %zu\n", method.name, ok,
+          outcomes.empty() ? 0.0 : 100.0 * as_double(watertight) / as_double(outcomes.size()),
           100 * bias, 100 * spread, 100 * mean_abs, median(ms), outcomes.size() - ok);
       for (const auto& [reason, count] : failures) {
         std::printf("    %zu x %s\n", count, reason.c_str());

@@ -178,7 +178,7 @@ Json fruit_json(const EstimateOptions& o, const EstimateResult& result,
   j["aabb_m"] = {{"min", vec_json(result.aabb_min)}, {"max", vec_json(result.aabb_max)}};
   j["watertight"] = result.watertight;
   j["method"] = o.pipeline.method;
-  j["method_used"] = volume_method_name(result.method);
+  j["method_used"] = strategy_name(result.strategy);
   j["points"] = points_json(result.points);
   j["model"] = model ? Json(weight_model_name(model->kind)) : Json(nullptr);
   j["completion"] = {{"iterations", result.completion_iterations},
@@ -310,7 +310,7 @@ void run_estimate(const EstimateOptions& o) {
 
   if (!o.json) {
     const FruitFeatures& f = result.features;
-    std::printf("%s: %s volume %.2f cm^3", o.input.c_str(), volume_method_name(result.method),
+    std::printf("%s: %s volume %.2f cm^3", o.input.c_str(), strategy_name(result.strategy),
                 f.volume_cm3);
     if (weight_g) {
       std::printf(", weight %.2f g (%s)\n", *weight_g, weight_model_name(model->kind));

@@ -36,8 +36,9 @@ void run_reconstruct(const ReconstructOptions& o) {
   }
   const std::string complete = heightfield ? "none" : o.complete;
   EstimateParams params;
-  const std::string name = complete == "mirror" ? "mirror-" + o.method : o.method;
-  params.method = volume_method_from_name(name);
+  params.strategy = {surface_method_from_name(o.method),
+                     complete == "mirror" ? Completion::kMirror : Completion::kNone};
+  const std::string name = strategy_name(params.strategy);
   params.segment.support = support_from_name(o.support);
   mesh_format_from_path(o.out);  // refuse a bad extension before the work
 

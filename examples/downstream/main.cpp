@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     const auto end = std::to_chars(volume, volume + sizeof volume, result.features.volume_cm3);
     *end.ptr = '\0';
     std::printf("%s: volume %s cm^3 (%s, %zu fruit points, watertight %s)\n", argv[1], volume,
-                fruitmesh::volume_method_name(result.method), result.points.fruit,
+                fruitmesh::strategy_name(result.strategy), result.points.fruit,
                 result.watertight ? "yes" : "no");
   } catch (const fruitmesh::Error& e) {
     std::fprintf(stderr, "fruit_volume: error: %s\n", e.what());

@@ -7,6 +7,7 @@ fruitmesh_add_module(pipeline
   SOURCES
     src/batch.cpp
     src/estimate.cpp
+    src/strategy.cpp
     src/features.cpp
   PUBLIC fruitmesh::segment fruitmesh::frame fruitmesh::complete fruitmesh::reconstruct
   PRIVATE TBB::tbb)

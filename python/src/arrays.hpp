@@ -244,7 +244,7 @@ inline py::dict timings_dict(const std::vector<std::pair<std::string, double>>& 
 /// The pipeline settings of estimate and grade, with the command line's defaults (the
 /// library's: apps/fruitmesh/cli_support.hpp, PipelineOptions) and its checks.
 struct PipelineArgs {
-  std::string method = volume_method_name(EstimateParams{}.method);
+  std::string method = strategy_name(EstimateParams{}.strategy);
   std::string support = "auto";
   double sor_alpha = EstimateParams{}.segment.outliers.alpha;
   double veil_deg = EstimateParams{}.segment.veil.max_incidence_deg;
@@ -258,7 +258,7 @@ struct PipelineArgs {
       throw Error("veil_deg must be in [1, 90], got " + std::to_string(veil_deg));
     }
     EstimateParams p;
-    p.method = volume_method_from_name(method);
+    p.strategy = strategy_from_name(method);
     p.segment.outliers.alpha = sor_alpha;
     p.segment.veil.max_incidence_deg = veil_deg;
     p.smoothing_k = smoothing_k;

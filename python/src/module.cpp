@@ -123,7 +123,7 @@ py::dict estimate_dict(const Estimate& e) {
   d["aabb_m"] = aabb;
   d["watertight"] = r.watertight;
   d["method"] = e.method;
-  d["method_used"] = volume_method_name(r.method);
+  d["method_used"] = strategy_name(r.strategy);
   d["points"] = points_dict(r.points);
   d["model"] = e.model;
   d["completion"] = completion_dict(r);
@@ -159,7 +159,7 @@ Estimate py_estimate(const ArrayLike& points, const std::string& method, const s
 Reconstruction py_reconstruct(const ArrayLike& points, const std::string& method,
                               const std::optional<std::string>& complete,
                               const std::string& support) {
-  surface_method_from_name(method);  // Error for anything but the six strategies
+  const SurfaceMethod surface = surface_method_from_name(method);  // Error for any other name
   // As the command line: the heightfield is closed by the table, there is nothing to mirror.
   const bool heightfield = method == "heightfield";
   if (heightfield && complete == "mirror") {
@@ -174,7 +174,7 @@ Reconstruction py_reconstruct(const ArrayLike& points, const std::string& method
     throw Error("reconstruct: complete must be 'mirror' or 'none', got '" + out.complete + "'");
   }
   EstimateParams params;
-  params.method = volume_method_from_name(out.complete == "mirror" ? "mirror-" + method : method);
+  params.strategy = {surface, out.complete == "mirror" ? Completion::kMirror : Completion::kNone};
   params.segment.support = support_from_name(support);
   PointCloud cloud;
   cloud.points = points_from(points.object, "points");
@@ -328,7 +328,7 @@ void bind_estimate(py::module_& m) {
       .def_property_readonly(
           "method", [](const Estimate& e) { return e.method; }, "The method asked for.")
       .def_property_readonly(
-          "method_used", [](const Estimate& e) { return volume_method_name(e.result.method); },
+          "method_used", [](const Estimate& e) { return strategy_name(e.result.strategy); },
           "The method that ran (heightfield-scaled hands over to mirror-hull without a table "
           "or past 25 degrees of view).")
       .def_property_readonly(
@@ -370,7 +370,7 @@ void bind_estimate(py::module_& m) {
       .def("to_dict", &estimate_dict,
            "The `fruitmesh estimate --json` object as a dict of plain Python values.")
       .def("__repr__", [](const Estimate& e) {
-        return "<fruitmesh.Estimate " + std::string(volume_method_name(e.result.method)) + " " +
+        return "<fruitmesh.Estimate " + std::string(strategy_name(e.result.strategy)) + " " +
                std::to_string(e.result.features.volume_cm3) + " cm^3>";
       });
 

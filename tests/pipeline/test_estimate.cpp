@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <set>
 #include <string>
 
 #include "analytic_scan.hpp"
@@ -41,10 +42,10 @@ constexpr double kNoTableRelTol = 0.02;
 /// neighbourhoods would only pull it inward.
 EstimateParams noise_free_params() {
   EstimateParams params;
-  params.method = VolumeMethod::kMirrorHull;
+  params.strategy = strategy_from_name("mirror-hull");
   params.smoothing_k = 0;
   params.segment.thin_cell_m = 0.0;  // every sample: thinning is a speed setting, tested below
-  params.hull.thin_cell_m = 0.0;
+  params.surface.hull.thin_cell_m = 0.0;
   params.segment.outliers.alpha = 4.0;
   params.segment.veil.max_incidence_deg = 90.0;
   return params;
@@ -177,7 +178,7 @@ TEST(Estimate, ThinningCostsTheVolumeLittle) {
     const PointCloud scan = test::analytic_scan(scene);
     EstimateParams thinned = noise_free_params();
     thinned.segment.thin_cell_m = EstimateParams{}.segment.thin_cell_m;
-    thinned.hull.thin_cell_m = EstimateParams{}.hull.thin_cell_m;
+    thinned.surface.hull.thin_cell_m = EstimateParams{}.surface.hull.thin_cell_m;
     const double full = estimate_fruit(scan, noise_free_params()).features.volume_cm3;
     const double thin = estimate_fruit(scan, thinned).features.volume_cm3;
     EXPECT_LT(thin, full * (1 + 1e-12)) << table_z;
@@ -203,7 +204,7 @@ TEST(Estimate, HullAloneMissesTheHiddenHalf) {
   test::AnalyticScene scene;
   scene.semi_axes_m = Vec3(0.016, 0.016, 0.016);
   EstimateParams hull_only;
-  hull_only.method = VolumeMethod::kHull;
+  hull_only.strategy = strategy_from_name("hull");
   const double truth = ellipsoid_volume_cm3(scene.semi_axes_m);
   hull_only.segment = noise_free_params().segment;
   hull_only.smoothing_k = 0;
@@ -217,25 +218,25 @@ TEST(Estimate, HullAloneMissesTheHiddenHalf) {
 
 TEST(Estimate, MeshIsClosedInTheCameraFrame) {
   test::AnalyticScene scene;
-  for (const VolumeMethod method : {EstimateParams{}.method, VolumeMethod::kMirrorHull}) {
+  for (const Strategy method : {EstimateParams{}.strategy, strategy_from_name("mirror-hull")}) {
     EstimateParams params;
-    params.method = method;
+    params.strategy = method;
     const EstimateResult r = estimate_fruit(test::analytic_scan(scene), params);
     const MeshTopology t = analyze_topology(r.mesh_camera);
-    EXPECT_TRUE(t.closed && t.oriented) << volume_method_name(method);
+    EXPECT_TRUE(t.closed && t.oriented) << strategy_name(method);
     // In the camera frame the mesh sits where the fruit is: its deepest point on the table, its
     // nearest at the fruit's top, which the default presses toward the table by the shape
     // factor (2 mm: noise-free points, smoothing and the hull's thinning).
     const double top_height =
-        (method == VolumeMethod::kHeightfieldScaled ? kHeightfieldShapeFactor : 1.0) * 2 *
+        (method.completion == Completion::kShapeFactor ? kHeightfieldShapeFactor : 1.0) * 2 *
         scene.semi_axes_m.z();
     double z_min = 1e9, z_max = -1e9;
     for (const Vec3& v : r.mesh_camera.vertices) {
       z_min = std::min(z_min, v.z());
       z_max = std::max(z_max, v.z());
     }
-    EXPECT_NEAR(z_max, scene.table_z_m, 0.002) << volume_method_name(method);
-    EXPECT_NEAR(z_min, scene.table_z_m - top_height, 0.002) << volume_method_name(method);
+    EXPECT_NEAR(z_max, scene.table_z_m, 0.002) << strategy_name(method);
+    EXPECT_NEAR(z_min, scene.table_z_m - top_height, 0.002) << strategy_name(method);
     EXPECT_NEAR(signed_volume_m3(r.mesh_camera) * 1e6, r.features.volume_cm3, 1e-9);
   }
 }
@@ -249,13 +250,13 @@ TEST(Estimate, TheDefaultIsTheHeightFieldPressedByTheShapeFactor) {
   test::AnalyticScene scene;
   scene.semi_axes_m = Vec3(0.014, 0.022, 0.013);
   EstimateParams field = noise_free_params();
-  field.method = VolumeMethod::kHeightfield;
+  field.strategy = strategy_from_name("heightfield");
   EstimateParams scaled = noise_free_params();
-  scaled.method = VolumeMethod::kHeightfieldScaled;
+  scaled.strategy = strategy_from_name("heightfield-scaled");
   const PointCloud scan = test::analytic_scan(scene);
   const EstimateResult raw = estimate_fruit(scan, field), r = estimate_fruit(scan, scaled);
   EXPECT_NEAR(r.features.volume_cm3, kHeightfieldShapeFactor * raw.features.volume_cm3, 1e-9);
-  EXPECT_EQ(r.method, VolumeMethod::kHeightfieldScaled);
+  EXPECT_STREQ(strategy_name(r.strategy), "heightfield-scaled");
   const double truth = ellipsoid_volume_cm3(scene.semi_axes_m);
   const double expected = 1.25 * kHeightfieldShapeFactor * truth;
   EXPECT_NEAR(r.features.volume_cm3, expected, kDefaultRelTol * expected);
@@ -267,13 +268,13 @@ TEST(Estimate, TheDefaultHandsOverToTheMirrorWhenTheViewIsOblique) {
   // normal, past kHeightfieldMaxTiltDeg; on the axis it is 0.
   test::AnalyticScene scene;
   EstimateParams params = noise_free_params();
-  params.method = VolumeMethod::kHeightfieldScaled;
-  EXPECT_EQ(estimate_fruit(test::analytic_scan(scene), params).method,
-            VolumeMethod::kHeightfieldScaled);
+  params.strategy = strategy_from_name("heightfield-scaled");
+  EXPECT_STREQ(strategy_name(estimate_fruit(test::analytic_scan(scene), params).strategy),
+               "heightfield-scaled");
   scene.centre_offset_m = Vec3(0.2, 0, 0);
   scene.table_half_width_m = 0.05;
   const EstimateResult oblique = estimate_fruit(test::analytic_scan(scene), params);
-  EXPECT_EQ(oblique.method, VolumeMethod::kMirrorHull);
+  EXPECT_STREQ(strategy_name(oblique.strategy), "mirror-hull");
   EXPECT_EQ(oblique.completion_plane, "paper");
 }
 
@@ -281,7 +282,25 @@ TEST(Estimate, RefusesACloudWithoutFruit) {
   test::AnalyticScene scene;
   scene.semi_axes_m = Vec3(1e-4, 1e-4, 1e-4);  // far below a pixel: the camera sees only table
   EXPECT_THROW(estimate_fruit(test::analytic_scan(scene)), Error);
-  EXPECT_THROW(volume_method_from_name("mirror-foo"), Error);
+}
+
+TEST(Strategy, EveryNameStandsForOnePairAndBack) {
+  std::set<std::string> names;
+  for (const NamedStrategy& entry : offered_strategies()) {
+    EXPECT_TRUE(names.insert(entry.name).second) << entry.name;
+    EXPECT_EQ(strategy_from_name(entry.name), entry.strategy) << entry.name;
+    EXPECT_STREQ(strategy_name(entry.strategy), entry.name);
+  }
+  EXPECT_EQ(names.size(), offered_strategies().size());
+  EXPECT_STREQ(strategy_name(Strategy{}), "heightfield-scaled");
+  EXPECT_STREQ(strategy_name({SurfaceMethod::kHull, Completion::kMirror}), "mirror-hull");
+  EXPECT_THROW(strategy_from_name("mirror-foo"), Error);
+  // A height field is closed by the table: there is nothing to mirror under it.
+  const Strategy mirrored_field{SurfaceMethod::kHeightfield, Completion::kMirror};
+  EXPECT_THROW(strategy_name(mirrored_field), Error);
+  EstimateParams params;
+  params.strategy = mirrored_field;
+  EXPECT_THROW(estimate_fruit(test::analytic_scan(test::AnalyticScene{}), params), Error);
 }
 
 TEST(Estimate, ACloudFromAllSidesIsClosedWithoutCompletion) {
@@ -293,7 +312,7 @@ TEST(Estimate, ACloudFromAllSidesIsClosedWithoutCompletion) {
   for (Vec3& p : cloud.points) p += Vec3(0.01, -0.02, 0.4);
   const EstimateResult r = estimate_fruit(cloud);
   EXPECT_EQ(r.completion_plane, "all-sides");
-  EXPECT_EQ(r.method, VolumeMethod::kPoisson);
+  EXPECT_STREQ(strategy_name(r.strategy), "poisson");
   EXPECT_FALSE(r.on_table);
   EXPECT_TRUE(r.watertight);
   EXPECT_EQ(r.points.veil_removed, 0u);
@@ -305,9 +324,9 @@ TEST(Estimate, ACloudFromAllSidesIsClosedWithoutCompletion) {
   // The mirror strategies drop their mirror: mirror-hull closes by the hull alone, which wraps
   // the noise's outside and so lies above the truth.
   EstimateParams hull;
-  hull.method = VolumeMethod::kMirrorHull;
+  hull.strategy = strategy_from_name("mirror-hull");
   const EstimateResult h = estimate_fruit(cloud, hull);
-  EXPECT_EQ(h.method, VolumeMethod::kHull);
+  EXPECT_STREQ(strategy_name(h.strategy), "hull");
   EXPECT_EQ(h.completion_plane, "all-sides");
   EXPECT_GT(h.features.volume_cm3, sphere_cm3);
   EXPECT_LT(h.features.volume_cm3, 1.1 * sphere_cm3);

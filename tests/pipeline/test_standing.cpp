@@ -63,7 +63,7 @@ TEST(StandingFruit, RimRuleCompletesWhatThePapersPlaneMisses) {
     for (double height : {0.30, 0.40}) {
       const StandingScan scan = standing_scan(index, height);
       EstimateParams params;
-      params.method = VolumeMethod::kMirrorHull;
+      params.strategy = strategy_from_name("mirror-hull");
       const EstimateResult rim = estimate_fruit(scan.cloud, params);
       params.mirror.standing_rule = false;
       const EstimateResult paper = estimate_fruit(scan.cloud, params);

@@ -133,6 +133,27 @@ INSTANTIATE_TEST_SUITE_P(Strategies, MirroredHemisphere,
                            return surface_method_name(param_info.param);
                          });
 
+TEST(Hull, IsTheHullItsParamsDescribe) {
+  // The chain and a library user reach the one hull through reconstruct_surface: the default
+  // thins to 2 mm cells, thin_cell_m 0 gives the exact hull of every point.
+  FruitPoints input;
+  input.points = fibonacci_sphere(kSpherePoints, kRadius);
+  SurfaceParams exact;
+  exact.hull = {.cull_interior = true, .thin_cell_m = 0.0};
+  for (const SurfaceParams& params : {SurfaceParams{}, exact}) {
+    const SurfaceResult result = reconstruct_surface(SurfaceMethod::kHull, input, params);
+    const HullResult hull = convex_hull(input.points, params.hull);
+    expect_closed_outward(result);
+    EXPECT_EQ(result.mesh.num_faces(), hull.mesh.num_faces());
+    EXPECT_NEAR(result.volume_m3, hull.volume_m3, 1e-12 * hull.volume_m3);
+  }
+  const SurfaceResult thinned = reconstruct_surface(SurfaceMethod::kHull, input);
+  const SurfaceResult whole = reconstruct_surface(SurfaceMethod::kHull, input, exact);
+  EXPECT_EQ(whole.mesh.num_vertices(), kSpherePoints);  // every point on a sphere is a vertex
+  EXPECT_LT(thinned.mesh.num_vertices(), whole.mesh.num_vertices());
+  EXPECT_LT(thinned.volume_m3, whole.volume_m3);
+}
+
 TEST(Poisson, SeededOutputIsReproducible) {
   const FruitPoints input = mirrored_hemisphere();
   const SurfaceResult a = reconstruct_surface(SurfaceMethod::kPoisson, input);

@@ -27,97 +27,6 @@ auto timed(std::vector<std::pair<std::string, double>>& timings, const char* nam
 
 }  // namespace
 
-VolumeMethod volume_method_from_name(const std::string& name) {
-  for (const VolumeMethod method : all_volume_methods()) {
-    if (name == volume_method_name(method)) return method;
-  }
-  std::string expected;
-  for (const VolumeMethod method : all_volume_methods()) {
-    expected += (expected.empty() ? "" : ", ") + std::string(volume_method_name(method));
-  }
-  throw Error("unknown method '" + name + "' (expected one of " + expected + ")");
-}
-
-const char* volume_method_name(VolumeMethod method) {
-  switch (method) {
-    case VolumeMethod::kHull:
-      return "hull";
-    case VolumeMethod::kMirrorHull:
-      return "mirror-hull";
-    case VolumeMethod::kAlpha:
-      return "alpha";
-    case VolumeMethod::kMirrorAlpha:
-      return "mirror-alpha";
-    case VolumeMethod::kWrap:
-      return "wrap";
-    case VolumeMethod::kMirrorWrap:
-      return "mirror-wrap";
-    case VolumeMethod::kPoisson:
-      return "poisson";
-    case VolumeMethod::kMirrorPoisson:
-      return "mirror-poisson";
-    case VolumeMethod::kAfront:
-      return "afront";
-    case VolumeMethod::kMirrorAfront:
-      return "mirror-afront";
-    case VolumeMethod::kHeightfield:
-      return "heightfield";
-    case VolumeMethod::kRevolution:
-      return "revolution";
-    case VolumeMethod::kHeightfieldScaled:
-      return "heightfield-scaled";
-  }
-  return "unknown";
-}
-
-std::vector<VolumeMethod> all_volume_methods() {
-  std::vector<VolumeMethod> methods;
-  for (int k = 0; k <= static_cast<int>(VolumeMethod::kHeightfieldScaled); ++k) {
-    methods.push_back(static_cast<VolumeMethod>(k));
-  }
-  return methods;
-}
-
-SurfaceMethod surface_method_of(VolumeMethod method) {
-  switch (method) {
-    case VolumeMethod::kHull:
-    case VolumeMethod::kMirrorHull:
-      return SurfaceMethod::kHull;
-    case VolumeMethod::kAlpha:
-    case VolumeMethod::kMirrorAlpha:
-      return SurfaceMethod::kAlpha;
-    case VolumeMethod::kWrap:
-    case VolumeMethod::kMirrorWrap:
-      return SurfaceMethod::kWrap;
-    case VolumeMethod::kPoisson:
-    case VolumeMethod::kMirrorPoisson:
-      return SurfaceMethod::kPoisson;
-    case VolumeMethod::kAfront:
-    case VolumeMethod::kMirrorAfront:
-      return SurfaceMethod::kAfront;
-    case VolumeMethod::kHeightfield:
-    case VolumeMethod::kHeightfieldScaled:
-      return SurfaceMethod::kHeightfield;
-    case VolumeMethod::kRevolution:  // its fallbacks close the mirror completion by the hull
-      return SurfaceMethod::kHull;
-  }
-  return SurfaceMethod::kHull;
-}
-
-bool uses_mirror_completion(VolumeMethod method) {
-  switch (method) {
-    case VolumeMethod::kMirrorHull:
-    case VolumeMethod::kMirrorAlpha:
-    case VolumeMethod::kMirrorWrap:
-    case VolumeMethod::kMirrorPoisson:
-    case VolumeMethod::kMirrorAfront:
-    case VolumeMethod::kRevolution:
-      return true;
-    default:
-      return false;
-  }
-}
-
 namespace {
 
 /// With nothing under the object, the frame is built on a virtual plane perpendicular to the
@@ -153,33 +62,23 @@ Plane viewing_plane(const PointCloud& fruit) {
 /// mirror's strategies without their mirror, and the default and the solid of revolution by
 /// Poisson's surface, which passes through the middle of the noise where the hull and the
 /// alpha shape wrap its outside (docs/pipeline.md, "Seen from all sides").
-VolumeMethod effective_method(VolumeMethod method, bool on_table, const Vec3& viewpoint,
-                              bool all_sides) {
+Strategy effective_strategy(const Strategy& asked, bool on_table, const Vec3& viewpoint,
+                            bool all_sides) {
   if (all_sides) {
-    switch (method) {
-      case VolumeMethod::kMirrorHull:
-        return VolumeMethod::kHull;
-      case VolumeMethod::kMirrorAlpha:
-        return VolumeMethod::kAlpha;
-      case VolumeMethod::kMirrorWrap:
-        return VolumeMethod::kWrap;
-      case VolumeMethod::kMirrorAfront:
-        return VolumeMethod::kAfront;
-      case VolumeMethod::kMirrorPoisson:
-      case VolumeMethod::kRevolution:
-      case VolumeMethod::kHeightfieldScaled:
-        return VolumeMethod::kPoisson;
-      default:
-        return method;
-    }
+    const bool fitted =
+        asked.completion == Completion::kRevolution || asked.completion == Completion::kShapeFactor;
+    return fitted ? Strategy{SurfaceMethod::kPoisson, Completion::kNone}
+                  : Strategy{asked.surface, Completion::kNone};
   }
-  if (method != VolumeMethod::kHeightfieldScaled) return method;
-  if (!on_table) return VolumeMethod::kMirrorHull;
+  if (asked.completion != Completion::kShapeFactor) return asked;
+  const Strategy paper{SurfaceMethod::kHull, Completion::kMirror};
+  if (!on_table) return paper;
   const double cos_tilt = -viewpoint.normalized().z();  // the ray -viewpoint against +z
-  return cos_tilt < std::cos(kHeightfieldMaxTiltDeg * std::numbers::pi / 180.0)
-             ? VolumeMethod::kMirrorHull
-             : method;
+  return cos_tilt < std::cos(kHeightfieldMaxTiltDeg * std::numbers::pi / 180.0) ? paper : asked;
 }
+
+/// Error for a strategy outside offered_strategies(), before any work.
+void require_offered(const Strategy& strategy) { static_cast<void>(strategy_name(strategy)); }
 
 /// The chain after segmentation: smoothing, frame, completion, surface, measures.
 EstimateResult estimate_segmented(const SegmentResult& segment, const EstimateParams& params,
@@ -203,12 +102,13 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   }
   // The solid of revolution starts from the axis its surface normals meet: the segmentation's
   // local planes give them.
-  if (params.method == VolumeMethod::kRevolution && !fruit.has_normals() &&
+  if (params.strategy.completion == Completion::kRevolution && !fruit.has_normals() &&
       segment.fruit_planes.size() == fruit.size()) {
     fruit.normals.reserve(fruit.size());
     for (const LocalPlane& plane : segment.fruit_planes) fruit.normals.push_back(plane.normal);
   }
-  if (!segment.on_table && params.method == VolumeMethod::kHeightfield) {
+  if (!segment.on_table && params.strategy.surface == SurfaceMethod::kHeightfield &&
+      params.strategy.completion == Completion::kNone) {
     throw Error("heightfield needs a table under the fruit (support none: use mirror-hull)");
   }
   const Plane plane = segment.on_table ? segment.plane.plane : viewing_plane(fruit);
@@ -221,13 +121,16 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   const Mat3 R = frame.T_camera_fruit.topLeftCorner<3, 3>();
   input.viewpoint = -R.transpose() * frame.T_camera_fruit.topRightCorner<3, 1>();
   const bool all_sides = segment.coverage.all_sides;
-  const VolumeMethod method =
-      effective_method(params.method, segment.on_table, input.viewpoint, all_sides);
-  result.method = method;
+  const Strategy strategy =
+      effective_strategy(params.strategy, segment.on_table, input.viewpoint, all_sides);
+  result.strategy = strategy;
   Mesh mesh;
   double volume_m3 = 0;
   bool closed = false;
-  if (uses_mirror_completion(method)) {
+  // The solid of revolution makes the mirror completion first: its standing rule tells a fruit
+  // the solid cannot model, and the mirror closes the fruit when the solid cannot rest.
+  if (strategy.completion == Completion::kMirror ||
+      strategy.completion == Completion::kRevolution) {
     // With nothing under it, the hidden half mirrors the visible one about the silhouette
     // rim's widest ring (docs/pipeline.md, "No table").
     const MirrorResult mirror = timed(timings, "complete", [&] {
@@ -244,7 +147,7 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
     input.mirror_normal = mirror.plane_normal;
     // The solid of revolution models a fruit lying on the table; the mirror's standing rule
     // tells a standing one (docs/pipeline.md, section 6c).
-    if (method == VolumeMethod::kRevolution && segment.on_table &&
+    if (strategy.completion == Completion::kRevolution && segment.on_table &&
         mirror.plane == MirrorPlane::kPaper) {
       RevolutionFit fit = timed(timings, "revolution", [&] {
         return fit_revolution(frame.cloud, frame.z_plane_m, -input.viewpoint, params.revolution);
@@ -261,15 +164,14 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
         closed = true;
       }
     }
-    if (method == VolumeMethod::kRevolution && !closed) result.method = VolumeMethod::kMirrorHull;
+    if (!closed) result.strategy.completion = Completion::kMirror;
   } else {
     input.points = frame.cloud.points;
   }
-  const SurfaceMethod surface_method = surface_method_of(method);
   if (all_sides) {
     result.completion_plane = "all-sides";
     // No one viewpoint faces every point: Poisson takes normals oriented over the surface.
-    if (surface_method == SurfaceMethod::kPoisson) {
+    if (strategy.surface == SurfaceMethod::kPoisson) {
       input.normals = timed(timings, "normals", [&] {
         return outward_normals(input.points, kAllSidesNormalNeighbours);
       });
@@ -277,22 +179,16 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
   }
   if (closed) {
     // The fitted solid is the surface.
-  } else if (surface_method == SurfaceMethod::kHull) {
-    HullResult hull =
-        timed(timings, "hull", [&] { return convex_hull(input.points, params.hull); });
-    mesh = std::move(hull.mesh);
-    volume_m3 = hull.volume_m3;
-    result.watertight = hull.watertight;
   } else {
-    SurfaceResult surface = timed(timings, surface_method_name(surface_method), [&] {
-      return reconstruct_surface(surface_method, input, params.surface);
+    SurfaceResult surface = timed(timings, surface_method_name(strategy.surface), [&] {
+      return reconstruct_surface(strategy.surface, input, params.surface);
     });
     if (!surface.ok) throw Error(surface.failure);
     mesh = std::move(surface.mesh);
     volume_m3 = surface.volume_m3;
     result.watertight = surface.watertight;
   }
-  if (method == VolumeMethod::kHeightfieldScaled) {
+  if (strategy.completion == Completion::kShapeFactor) {
     // Pressed toward the table: the footprint and the contact stay, every column shortens by
     // the shape factor, and so does the volume.
     for (Vec3& v : mesh.vertices) {
@@ -331,6 +227,7 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
 
 EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params,
                               const ObjectChoice& choice) {
+  require_offered(params.strategy);
   std::vector<std::pair<std::string, double>> timings;
   const SegmentResult segment = timed(
       timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment, choice); });
@@ -362,6 +259,7 @@ void estimate_segments(const std::vector<SegmentResult>& segments, const Estimat
 }  // namespace
 
 SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimateParams& params) {
+  require_offered(params.strategy);
   SceneEstimate scene;
   const std::vector<SegmentResult> segments = timed(
       scene.timings_ms, "segment", [&] { return segment_objects(camera_cloud, params.segment); });
@@ -371,6 +269,7 @@ SceneEstimate estimate_objects(const PointCloud& camera_cloud, const EstimatePar
 
 FrameEstimate estimate_frame_objects(const DepthImage& depth, const EstimateParams& params,
                                      const ColorImage* color, const std::string& color_name) {
+  require_offered(params.strategy);
   FrameEstimate frame;
   FrameObjects segmented = timed(frame.scene.timings_ms, "segment", [&] {
     return segment_frame_objects(depth, params.segment, color, color_name);

@@ -357,7 +357,8 @@ SurfaceResult reconstruct_surface(SurfaceMethod method, const FruitPoints& input
                             params.poisson_distance_spacings,
                             params.poisson_max_vertices_per_point,
                             params.afront_radius_ratio,
-                            params.heightfield_cell_spacings};
+                            params.heightfield_cell_spacings,
+                            params.hull.thin_cell_m};
   for (double f : factors) {
     if (!(f >= 0) || !std::isfinite(f)) throw Error("surface: a negative or non-finite parameter");
   }
@@ -372,8 +373,11 @@ SurfaceResult reconstruct_surface(SurfaceMethod method, const FruitPoints& input
                      " points, at least 4 needed";
     return result;
   }
-  result.spacing_m = params.spacing_m > 0 ? params.spacing_m : median_spacing_m(input.points);
-  if (!(result.spacing_m > 0)) {
+  // The hull needs no spacing (its own error names coincident points).
+  if (method != SurfaceMethod::kHull) {
+    result.spacing_m = params.spacing_m > 0 ? params.spacing_m : median_spacing_m(input.points);
+  }
+  if (method != SurfaceMethod::kHull && !(result.spacing_m > 0)) {
     result.failure = std::string(surface_method_name(method)) + ": the points coincide";
     return result;
   }
@@ -381,9 +385,9 @@ SurfaceResult reconstruct_surface(SurfaceMethod method, const FruitPoints& input
   switch (method) {
     case SurfaceMethod::kHull:
       try {
-        made.mesh = convex_hull(input.points).mesh;
+        made.mesh = convex_hull(input.points, params.hull).mesh;
       } catch (const Error& e) {
-        made.failure = std::string("hull: ") + e.what();
+        made.failure = e.what();  // "convex hull ..." already
       }
       break;
     case SurfaceMethod::kAlpha:

@@ -11,7 +11,9 @@
 
 namespace fruitmesh {
 
-/// Bad input or usage: a file that cannot be read, a malformed header, degenerate geometry.
+/// Bad input or usage: a file that cannot be read, a malformed header, or geometry from which
+/// a function asked for one result cannot make it (functions that try several strategies or
+/// judge a mesh report such outcomes instead: docs/architecture.md, "Errors").
 /// The message is one line, written for the user ("cloud.ply: truncated vertex data").
 class Error : public std::runtime_error {
  public:

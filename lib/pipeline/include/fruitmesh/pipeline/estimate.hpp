@@ -14,55 +14,11 @@
 #include "fruitmesh/core/point_cloud.hpp"
 #include "fruitmesh/frame/fruit_frame.hpp"
 #include "fruitmesh/pipeline/features.hpp"
-#include "fruitmesh/reconstruct/convex_hull.hpp"
+#include "fruitmesh/pipeline/strategy.hpp"
 #include "fruitmesh/reconstruct/surface.hpp"
 #include "fruitmesh/segment/segment.hpp"
 
 namespace fruitmesh {
-
-/// How the closed surface is made from the fruit's points: a strategy of
-/// fruitmesh/reconstruct/surface.hpp, on the observed points alone or after the paper's mirror
-/// completion (Sec. IV-B). docs/strategies.md compares them.
-enum class VolumeMethod {
-  kHull,               ///< convex hull of the observed points alone
-  kMirrorHull,         ///< the paper: mirror completion, then the convex hull
-  kAlpha,              ///< regularized alpha shape of the observed points
-  kMirrorAlpha,        ///< mirror completion, then the alpha shape
-  kWrap,               ///< alpha wrap of the observed points
-  kMirrorWrap,         ///< mirror completion, then the alpha wrap
-  kPoisson,            ///< Poisson reconstruction of the observed points
-  kMirrorPoisson,      ///< mirror completion, then Poisson
-  kAfront,             ///< advancing front of the observed points, holes filled
-  kMirrorAfront,       ///< mirror completion, then the advancing front
-  kHeightfield,        ///< the observed surface's columns down to the table plane
-  kRevolution,         ///< a solid of revolution fitted to the observed surface, resting on the
-                       ///< table (fruitmesh/complete/revolution.hpp); a standing fruit or one with
-                       ///< no table falls back to mirror-hull's completions
-  kHeightfieldScaled,  ///< the height field pressed toward the table by the fruit shape factor
-                       ///< (kHeightfieldShapeFactor): the default; without a table, mirror-hull
-};
-
-/// Volume of a fruit lying on a table over the volume of its height field (the visible
-/// surface's columns down to the table). 0.80 for any spheroid lying with its axis level, 0.88
-/// for a cylinder; fruit lie between. This is the least-squares value over the tune collection
-/// of docs/results.md (scripts/shape_factor.py measures it), a property of fruit shapes, not
-/// of a sensor.
-inline constexpr double kHeightfieldShapeFactor = 0.856;
-/// The tune collection's views see their fruit at most 20 degrees off the table normal; beyond
-/// 25 (a margin past what was measured) heightfield-scaled hands over to mirror-hull, whose
-/// mirror covers the side an oblique camera cannot see (docs/pipeline.md, section 6d).
-inline constexpr double kHeightfieldMaxTiltDeg = 25.0;
-
-/// "hull", "mirror-hull", "alpha", "mirror-alpha", "wrap", "mirror-wrap", "poisson",
-/// "mirror-poisson", "afront", "mirror-afront", "heightfield", "revolution",
-/// "heightfield-scaled"; Error naming them otherwise.
-VolumeMethod volume_method_from_name(const std::string& name);
-const char* volume_method_name(VolumeMethod method);
-/// Every method, in the order of the enum.
-std::vector<VolumeMethod> all_volume_methods();
-/// The surface strategy of a method, and whether the mirror completion runs first.
-SurfaceMethod surface_method_of(VolumeMethod method);
-bool uses_mirror_completion(VolumeMethod method);
 
 /// The segmentation's defaults, with thinning at 0.7 mm: the SR300's spacing at 0.35 m, so
 /// closer views (0.45 mm apart at 0.25 m) drop to it and cost what a 0.35 m view does, with the
@@ -75,8 +31,9 @@ inline SegmentParams estimate_segment_params() {
 
 struct EstimateParams {
   /// The default: the height field and the fruit shape factor (docs/results.md, "Accuracy on
-  /// tune and held collections", says why); mirror-hull is the paper's.
-  VolumeMethod method = VolumeMethod::kHeightfieldScaled;
+  /// tune and held collections", says why); mirror-hull is the paper's. Any pair of
+  /// offered_strategies(); estimate_fruit refuses another.
+  Strategy strategy;
   SegmentParams segment = estimate_segment_params();
   std::size_t smoothing_k = 20;  ///< fruit points moved onto the plane of their k neighbours
                                  ///< before the frame and hull (core/normals.hpp); 0 = off
@@ -84,11 +41,7 @@ struct EstimateParams {
   MirrorParams mirror;
   SilhouetteParams silhouette;  ///< the completion without a table (support none)
   RevolutionParams revolution;  ///< the fitted solid of the revolution method
-  /// 2 mm cells: a faster hull for volumes a fraction of a percent lower. No interior cull:
-  /// after thinning the completed shell has few points inside its hull, so the cull costs
-  /// more than it saves (both measured in docs/results.md, "Measured choices in the code").
-  HullParams hull{.cull_interior = false, .thin_cell_m = 2.0e-3};
-  SurfaceParams surface;  ///< the other strategies' rules (all relative to the point spacing)
+  SurfaceParams surface;        ///< every surface strategy's rules, the hull's among them
 };
 
 struct EstimateResult {
@@ -111,17 +64,18 @@ struct EstimateResult {
   /// "revolution" (the fitted solid); "all-sides" (none needed: the cloud was seen from all
   /// sides, SegmentResult::coverage); or "none".
   std::string completion_plane = "none";
-  /// The method that made the surface: the one asked for, or mirror-hull where the default
-  /// hands over (no table, an oblique view).
-  VolumeMethod method = VolumeMethod::kHeightfieldScaled;
+  /// The strategy that made the surface: the one asked for, or mirror-hull where the default
+  /// or the solid of revolution hands over (no table, an oblique view, a solid that cannot
+  /// rest), or the surface alone for a cloud seen from all sides.
+  Strategy strategy;
   std::vector<std::pair<std::string, double>> timings_ms;  ///< stage name -> milliseconds
 };
 
 /// Runs the chain on one cloud (camera frame, metres); the fruit is the object segment_fruit
 /// picks (the largest on the cloud's median viewing ray, or the one `choice` frames). Throws
-/// Error for input the stages refuse (no plane, nothing above it, too few fruit points, a
-/// region holding no object, a degenerate hull) and, for the strategies other than the hull,
-/// with the strategy's failure reason when it made no closed surface.
+/// Error for a strategy outside offered_strategies(), for input the stages refuse (no plane,
+/// nothing above it, too few fruit points, a region holding no object) and with the surface
+/// strategy's failure reason when it made no closed surface (a degenerate hull among them).
 EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params = {},
                               const ObjectChoice& choice = {});
 

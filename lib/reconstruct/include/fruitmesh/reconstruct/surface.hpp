@@ -13,6 +13,7 @@
 
 #include "fruitmesh/core/mesh.hpp"
 #include "fruitmesh/core/types.hpp"
+#include "fruitmesh/reconstruct/convex_hull.hpp"
 
 namespace fruitmesh {
 
@@ -48,6 +49,12 @@ struct FruitPoints {
 };
 
 struct SurfaceParams {
+  /// The hull: 2 mm cells, a faster hull for volumes a fraction of a percent lower, and no
+  /// interior cull, since after thinning few points lie inside the hull and the cull costs
+  /// more than it saves (both measured in docs/results.md, "Measured choices in the code").
+  /// The one absolute length here: the hull needs no spacing. {.thin_cell_m = 0} with the
+  /// cull is the exact hull of every point.
+  HullParams hull{.cull_interior = false, .thin_cell_m = 2.0e-3};
   /// [m] Point spacing the rules below scale with; 0 = measured as the median distance from
   /// each point to its nearest neighbour (robust to the denser silhouette and to outliers).
   double spacing_m = 0.0;
@@ -98,7 +105,7 @@ struct SurfaceResult {
   Mesh mesh;                   ///< closed, manifold, outward triangles (same frame as the points)
   double volume_m3 = 0.0;      ///< enclosed volume, compensated signed-tetrahedra sum (eq. 10)
   bool watertight = false;     ///< mesh is closed, manifold and oriented (analyze_topology)
-  double spacing_m = 0.0;      ///< the spacing the rules used
+  double spacing_m = 0.0;      ///< the spacing the rules used (0 for the hull: it uses none)
   double scale_m = 0.0;        ///< the strategy's length: alpha radius, wrap alpha, cell size
   std::size_t components = 0;  ///< connected components of the mesh (1 when ok)
 };
