@@ -244,11 +244,11 @@ detail::BackendSurface heightfield_surface(const FruitPoints& input, std::size_t
   // its occupied cells lie to one side: a point anywhere in a boundary cell marks the whole
   // cell, so the cells' outline lies on average half a cell outside the points'. Half a cell
   // would undo that on average, but it can put a corner on its cell's diagonal or past it,
-  // folding the quad's triangles over each other (37 of 42 views of the synthetic set
-  // self-intersected); with every corner within a quarter cell of its lattice position on each
-  // axis, two consecutive edges of a quad have along-components of at least 1/2 cell and
-  // cross-components of at most 1/2, so their cross product (each turn of the outline) is at
-  // least 1/4 - 1/4 = 0: a quad can at worst flatten, never fold, and its two triangles never
+  // folding the quad's triangles over each other (most views of the synthetic set then
+  // crossed themselves: docs/strategies.md); with every corner within a quarter cell of its lattice
+  // position on each axis, two consecutive edges of a quad have along-components of at least 1/2
+  // cell and cross-components of at most 1/2, so their cross product (each turn of the outline) is
+  // at least 1/4 - 1/4 = 0: a quad can at worst flatten, never fold, and its two triangles never
   // overlap. The outline is
   // then a quarter cell outside on average: part of the heightfield's bias (docs/strategies.md).
   const int nw = grid.width() + 1, nh = grid.height() + 1;

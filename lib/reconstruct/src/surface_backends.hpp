@@ -1,7 +1,7 @@
 #pragma once
 // The CGAL strategies behind reconstruct_surface (surface.cpp), split over two translation
-// units so that neither holds more than two of CGAL's heavy packages (docs/architecture.md:
-// an Alpha_shape_3 + Poisson unit takes 60-90 s and 2.5 GB to compile). Each returns a mesh it
+// units so that neither holds more than two of CGAL's heavy packages (docs/architecture.md
+// gives their compile time and memory). Each returns a mesh it
 // has tried to close and orient outward, or a failure; surface.cpp checks the topology.
 
 #include <string>

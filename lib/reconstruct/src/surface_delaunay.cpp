@@ -283,9 +283,9 @@ BackendSurface advancing_front_surface(const std::vector<Vec3>& points,
     result.failure = "advancing front: hole filling left the surface open";
     return result;
   }
-  // The front folds over itself where it meets itself at an angle (22 of 42 mirror-completed
-  // views crossed themselves, so TetGen refused them): CGAL's local remeshing of the crossing
-  // faces, kept only when it leaves none and the surface closed.
+  // The front folds over itself where it meets itself at an angle, and TetGen refuses a
+  // surface that crosses itself (docs/results.md, "Measured choices in the code"): CGAL's
+  // local remeshing of the crossing faces, kept only when it leaves none and the surface closed.
   if (PMP::does_self_intersect(surface)) remove_crossings(surface);
   // One closed component: the sign of its volume says which way it faces.
   if (PMP::volume(surface) < 0) PMP::reverse_face_orientations(surface);

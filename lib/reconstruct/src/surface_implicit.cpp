@@ -87,7 +87,7 @@ bool spans_space(const std::vector<PointNormal>& samples) {
 /// CGAL's Poisson function inside its triangulation and +1 outside it. Outside the convex hull
 /// of its Delaunay triangulation, Poisson_reconstruction_function::operator() returns the
 /// value at one hull vertex of whichever infinite cell the point location walk ends in, which
-/// depends on the previous query (at 407 of 500 points 2 radii out on one view): f is then
+/// depends on the previous query (docs/strategies.md counts how often): f is then
 /// neither continuous nor a function of the point.
 /// When some hull vertex is negative (the inside of an open scan leaks to the domain's edge),
 /// the sign outside the hull flickers from query to query and the mesher, asked for facets

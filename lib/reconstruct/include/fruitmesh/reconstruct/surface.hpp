@@ -80,15 +80,14 @@ struct SurfaceParams {
   double poisson_angle_deg = 20.0;      ///< [deg] smallest facet angle of the mesher (CGAL's)
   double poisson_radius_spacings = 30;  ///< Delaunay-ball radius bound, spacings (CGAL's)
   /// Surface-distance bound of the mesher, spacings. The mesh's vertices lie on the implicit
-  /// surface and its facets are chords inside it: CGAL's 0.375 cost a 15 mm sphere 3.3% of its
-  /// volume, 0.1 costs it 1.1% for twice the time (tests/reconstruct/test_surface.cpp).
+  /// surface and its facets are chords inside it, so a looser bound loses volume and a tighter
+  /// one costs time (docs/results.md, "Measured choices in the code").
   double poisson_distance_spacings = 0.25;
   unsigned poisson_seed = 1;  ///< CGAL's default random generator is clock-seeded: reproducible
   /// Poisson: the surface mesher stops, and the strategy fails, when its triangulation passes
   /// this many vertices per input point (mirror images count). A mesh that follows the points
-  /// needs about one vertex per point or fewer: 0.51-1.72 (poisson) and 0.15-0.97
-  /// (mirror-poisson) on the 420-view set (docs/strategies.md). A mesher refining without end
-  /// grows by 1.7-5 kB a vertex until memory runs out; the cap holds it to ~50 kB per point.
+  /// needs about one vertex per point or fewer (docs/strategies.md); a mesher refining without
+  /// end grows until memory runs out, and the cap bounds its memory by the input's size.
   double poisson_max_vertices_per_point = 10.0;
   /// Advancing front: a candidate triangle outside the beta-wedge is refused when its radius
   /// exceeds this many times its neighbour's (CGAL's default 5).

@@ -86,7 +86,8 @@ CoarseResult coarse_register(const std::vector<Vec3>& source, const std::vector<
 /// matches on the pear piles are right about 1 time in 10: docs/registration.md).
 struct PpfParams {
   double distance_step_m = 0.007;    ///< [m] distance quantum and sampling step (Drost: 5% of
-                                     ///< the diameter; detect_objects uses 8%, measured)
+                                     ///< the diameter; detect_objects its own, measured:
+                                     ///< docs/registration.md)
   int angle_bins = 30;               ///< bins over 2 pi for the voted rotation; the three
                                      ///< feature angles use half as many over pi (Drost: 12 deg)
   std::size_t reference_stride = 5;  ///< every n-th scene point is a reference (Drost: 1/5)

@@ -14,7 +14,7 @@ struct OutlierParams {
   std::size_t k = 20;  ///< neighbours per point (the paper gives none; 20 spans ~2 pixel rings
                        ///< of a depth image, local enough to see isolated points)
   double alpha = 3.0;  ///< band mu +- alpha * sigma: the paper's example, 3 sigma. It removes
-                       ///< every isolated point 1-3 cm off a fruit (4 sigma keeps 4 of 30), at
+                       ///< every isolated point 1-3 cm off a fruit (4 sigma keeps some), at
                        ///< the price of the silhouette ring on noise-free scans
                        ///< (docs/pipeline.md, section 3)
 };

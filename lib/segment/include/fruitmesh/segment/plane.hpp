@@ -31,7 +31,8 @@ struct PlaneParams {
   double k_sigma = 3.0;                ///< band = k_sigma * sigma: keeps 99.7% of Gaussian
                                        ///< plane points, and its truncation biases the MAD
                                        ///< estimate of sigma by < 0.5%
-  int max_refinements = 20;            ///< cap on refit / re-estimate passes (measured: 2-4)
+  int max_refinements = 20;            ///< cap on refit / re-estimate passes, far above the
+                                       ///< few a table takes (docs/results.md)
   double threshold_rel_tol = 0.01;     ///< stop when the band changes by less than this
                                        ///< fraction (1%, below the estimate's sampling error)
   int ransac_max_iterations = 1000;    ///< cap on 3-point hypotheses

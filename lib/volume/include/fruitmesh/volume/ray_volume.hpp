@@ -13,8 +13,8 @@ namespace fruitmesh {
 struct RayVolumeParams {
   /// Rays across the longer side of the mesh's xy bounding box (cells nearly square). 1024
   /// keeps the grid error at or below 4e-5 relative on the reference and YCB meshes
-  /// (docs/audit.md: 256 gives 1.4e-4, 2048 gives 6e-6), 25x inside the 1e-3 the audit
-  /// promises, in about 0.15 s for a 16k-face mesh on one core.
+  /// (docs/audit.md, with its cost and the errors at 256 and 2048), well inside the 1e-3 the
+  /// audit promises.
   int resolution = 1024;
   int threads = 1;  ///< ray loop and BVH build; 1 since batch runs parallelise across samples
 };

@@ -33,8 +33,8 @@ struct TetgenParams {
   std::string quality_switches;
   bool keep_tets = false;  ///< return the tetrahedra; off: they cost 16 bytes each plus 24 per node
   /// [s] TetGen is stopped past this and the call fails: libtet 1.5.0 can loop on surfaces
-  /// with many coplanar facets (one height-field mesh of 42 ran for over 10 minutes), where
-  /// the meshes it takes need 20-200 ms (YCB fruit, 16k triangles) to seconds for millions.
+  /// with many coplanar facets, where the meshes it takes need a fraction of a second to
+  /// seconds (docs/audit.md gives both).
   /// At most 1e6.
   double time_limit_s = 60;
 };
