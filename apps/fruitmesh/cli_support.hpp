@@ -1,11 +1,11 @@
 #pragma once
 // What every subcommand shares: JSON or text output, wall-clock stage timings.
 
-#include <chrono>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
 
 namespace CLI {
@@ -23,18 +23,6 @@ void print_json(const Json& json);
 inline Json vec_json(const Vec3& v, double scale = 1.0) {
   return Json::array({v.x() * scale, v.y() * scale, v.z() * scale});
 }
-
-/// Milliseconds elapsed since construction.
-class Stopwatch {
- public:
-  double elapsed_ms() const {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
-        .count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
 
 /// The pipeline settings estimate, batch and evaluate share; the defaults are the library's.
 struct PipelineOptions {

@@ -9,7 +9,6 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -24,6 +23,7 @@
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/intrinsics.hpp"
 #include "fruitmesh/core/mesh.hpp"
+#include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
 
 namespace fruitmesh::python {
@@ -59,13 +59,6 @@ namespace fruitmesh::python {
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 static_assert(sizeof(Triangle) == 3 * sizeof(std::uint32_t), "Triangle must be packed");
 static_assert(sizeof(Rgb8) == 3, "Rgb8 must be three packed bytes");
-
-using Instant = std::chrono::steady_clock::time_point;
-/// Milliseconds from `start` to now.
-inline double ms_since(Instant start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
 
 /// A capsule that deletes `object` when the last array viewing it is gone.
 template <class T>

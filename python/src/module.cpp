@@ -147,10 +147,10 @@ Estimate py_estimate(const ArrayLike& points, const std::string& method, const s
   e.method = method;
   {
     py::gil_scoped_release release;
-    const Instant start = std::chrono::steady_clock::now();
+    const Stopwatch clock;
     e.result = estimate_fruit(cloud, params);
     if (weights) e.weight_g = predict_weight_g(*weights, e.result.features);
-    e.total_ms = ms_since(start);
+    e.total_ms = clock.elapsed_ms();
   }
   if (weights) e.model = weight_model_name(weights->kind);
   return e;
@@ -180,9 +180,9 @@ Reconstruction py_reconstruct(const ArrayLike& points, const std::string& method
   cloud.points = points_from(points.object, "points");
   {
     py::gil_scoped_release release;
-    const Instant start = std::chrono::steady_clock::now();
+    const Stopwatch clock;
     out.result = estimate_fruit(cloud, params);
-    out.total_ms = ms_since(start);
+    out.total_ms = clock.elapsed_ms();
   }
   return out;
 }
@@ -245,13 +245,13 @@ py::dict py_audit(const ArrayLike& vertices, const ArrayLike& faces,
   double topology_ms = 0, audit_ms = 0;
   {
     py::gil_scoped_release release;
-    const Instant topology_start = std::chrono::steady_clock::now();
+    const Stopwatch topology_clock;
     welded = weld_coincident_vertices(mesh);
     welded_topology = analyze_topology(welded.mesh);
-    topology_ms = ms_since(topology_start);
-    const Instant audit_start = std::chrono::steady_clock::now();
+    topology_ms = topology_clock.elapsed_ms();
+    const Stopwatch audit_clock;
     audit = audit_mesh(mesh, params);
-    audit_ms = ms_since(audit_start);
+    audit_ms = audit_clock.elapsed_ms();
   }
   py::dict d = topology_dict(audit.topology);
   d["self_intersecting"] = audit.self_intersecting;

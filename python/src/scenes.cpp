@@ -167,9 +167,9 @@ py::dict py_scan(const py::list& meshes, const std::filesystem::path& out,
   double total_ms = 0;
   {
     py::gil_scoped_release release;
-    const Instant start = std::chrono::steady_clock::now();
+    const Stopwatch clock;
     result = rig::write_scan(fruits, out, params);
-    total_ms = ms_since(start);
+    total_ms = clock.elapsed_ms();
   }
   py::dict d;
   d["out"] = out.string();
@@ -321,9 +321,9 @@ py::dict py_grade(const ArrayLike& rgb, const std::optional<ArrayLike>& depth,
   double total_ms = 0;
   {
     py::gil_scoped_release release;
-    const Instant start = std::chrono::steady_clock::now();
+    const Stopwatch clock;
     fruit = grade_view(in, params);
-    total_ms = ms_since(start);
+    total_ms = clock.elapsed_ms();
   }
   py::dict d;
   d["shape"] = shape_dict(fruit.grade.shape);

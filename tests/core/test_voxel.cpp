@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -7,6 +8,7 @@
 #include <tuple>
 #include <vector>
 
+#include "fruitmesh/core/cell_key.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/voxel.hpp"
 
@@ -71,6 +73,36 @@ TEST(VoxelThin, CellsFinerThanTheSpacingKeepEveryPoint) {
   const std::vector<Vec3> points = random_points(500, 2);
   EXPECT_EQ(voxel_thin(points, 1e-9, VoxelPick::kCentral).size(), points.size());
   EXPECT_TRUE(voxel_thin({}, 0.001, VoxelPick::kCentral).empty());
+}
+
+TEST(CellKey, PacksThreeIndicesInKeyOrder) {
+  const std::uint64_t last = kCellKeyAxisMask;
+  for (const auto& [x, y, z] :
+       {std::array<std::uint64_t, 3>{0, 0, 0}, {1, 2, 3}, {last, 0, last}, {last, last, last}}) {
+    const auto cell = unpack_cell_key(pack_cell_key(x, y, z));
+    EXPECT_EQ(cell[0], static_cast<std::int64_t>(x));
+    EXPECT_EQ(cell[1], static_cast<std::int64_t>(y));
+    EXPECT_EQ(cell[2], static_cast<std::int64_t>(z));
+  }
+  // x is the most significant: a step in x outweighs any y and z.
+  EXPECT_LT(pack_cell_key(0, last, last), pack_cell_key(1, 0, 0));
+  EXPECT_LT(pack_cell_key(4, 0, last), pack_cell_key(4, 1, 0));
+}
+
+TEST(CellKey, OriginCellsAreDistinctAndWrapFarAway) {
+  constexpr double kCell = 0.001;
+  // Either side of the origin and of a cell boundary: distinct cells, distinct keys.
+  EXPECT_NE(origin_cell_key(Vec3(-0.0001, 0, 0), kCell),
+            origin_cell_key(Vec3(0.0001, 0, 0), kCell));
+  EXPECT_EQ(origin_cell_key(Vec3(0.0011, 0.0019, -0.0001), kCell),
+            origin_cell_key(Vec3(0.0019, 0.0011, -0.0009), kCell));
+  // 2^21 cells apart along an axis is the same key (the documented merge).
+  const double wrap = kCell * static_cast<double>(kCellKeyAxisMask + 1);
+  EXPECT_EQ(origin_cell_key(Vec3(0.0005, 0, 0), kCell),
+            origin_cell_key(Vec3(0.0005 + wrap, 0, 0), kCell));
+  // Coordinates no index can hold land in cell 0 instead of undefined behaviour.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(origin_cell_key(Vec3(nan, 1e300, -1e300), kCell), pack_cell_key(0, 0, 0));
 }
 
 TEST(VoxelThin, RejectsBadCellsAndCoordinates) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fruitmesh/core/cell_key.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/kdtree.hpp"
 
@@ -54,7 +55,6 @@ constexpr std::size_t kMaxBruteForceQueries = 32;
 // Cells per axis at most: keys take 21 bits per axis. A sparser grid (a far outlier in a
 // dense scan) goes to the tree instead.
 constexpr double kMaxCellsPerAxis = 1 << 20;
-constexpr int kKeyBits = 21;
 
 // Buckets of the counting sort on squared distance within the filter radius: on a surface
 // the count of points within a radius grows as its square, so buckets of equal squared width
@@ -222,15 +222,10 @@ class Grid {
   }
 
   std::uint64_t key(const Cell& c) const {
-    return static_cast<std::uint64_t>(c[0]) << (2 * kKeyBits) |
-           static_cast<std::uint64_t>(c[1]) << kKeyBits | static_cast<std::uint64_t>(c[2]);
+    return pack_cell_key(static_cast<std::uint64_t>(c[0]), static_cast<std::uint64_t>(c[1]),
+                         static_cast<std::uint64_t>(c[2]));
   }
-  static Cell unkey(std::uint64_t key) {
-    constexpr std::uint64_t kMask = (std::uint64_t{1} << kKeyBits) - 1;
-    return {static_cast<std::int64_t>(key >> (2 * kKeyBits)),
-            static_cast<std::int64_t>((key >> kKeyBits) & kMask),
-            static_cast<std::int64_t>(key & kMask)};
-  }
+  static Cell unkey(std::uint64_t key) { return unpack_cell_key(key); }
 
   double side_ = 0;
   double margin_ = 0;

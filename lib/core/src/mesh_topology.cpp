@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/statistics.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -171,19 +172,16 @@ WeldResult weld_coincident_vertices(const Mesh& mesh) {
 double signed_volume_m3(const Mesh& mesh) {
   if (mesh.faces.empty()) throw Error("cannot take the volume of a mesh with no faces");
   const Vec3 origin = mesh.vertices[mesh.faces.front()[0]];
-  // Neumaier's variant of Kahan summation of the determinants, divided by 6 once at the end:
-  // exact to about one rounding of the total when the determinants are exact (integer input).
-  double sum = 0, compensation = 0;
+  // The determinants' compensated sum, divided by 6 once at the end: exact to about one
+  // rounding of the total when the determinants are exact (integer input).
+  CompensatedSum sum;
   for (const Triangle& t : mesh.faces) {
     const Vec3 a = mesh.vertices[t[0]] - origin;
     const Vec3 b = mesh.vertices[t[1]] - origin;
     const Vec3 c = mesh.vertices[t[2]] - origin;
-    const double term = a.dot(b.cross(c));
-    const double next = sum + term;
-    compensation += std::abs(sum) >= std::abs(term) ? (sum - next) + term : (term - next) + sum;
-    sum = next;
+    sum.add(a.dot(b.cross(c)));
   }
-  return (sum + compensation) / 6.0;
+  return sum.value() / 6.0;
 }
 
 }  // namespace fruitmesh

@@ -6,20 +6,11 @@
 #include <limits>
 #include <string>
 
+#include "fruitmesh/core/cell_key.hpp"
 #include "fruitmesh/core/error.hpp"
 
 namespace fruitmesh {
 namespace {
-
-// 21 bits per axis hold +-1e6 cells, a kilometre at 1 mm, far beyond any fruit cloud; beyond
-// that, wrapping merges distant cells, which keeps fewer points but never invents one.
-std::uint64_t cell_key(const Vec3& p, double cell_m) {
-  const auto axis = [&](int a) {
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p[a] / cell_m))) &
-           0x1FFFFFU;
-  };
-  return axis(0) | axis(1) << 21 | axis(2) << 42;
-}
 
 // Cell key -> dense slot, open addressing with linear probing in a power-of-two table at most
 // half full: a few nanoseconds a lookup where std::unordered_map allocates a node per cell.
@@ -83,7 +74,8 @@ std::vector<std::size_t> voxel_thin(const std::vector<Vec3>& points, double cell
       throw Error("voxel thinning: point " + std::to_string(i) + " has a non-finite coordinate");
     }
     bool inserted = false;
-    const std::size_t s = slot_of.find_or_insert(cell_key(points[i], cell_m), sum.size(), inserted);
+    const std::size_t s =
+        slot_of.find_or_insert(origin_cell_key(points[i], cell_m), sum.size(), inserted);
     if (inserted) {
       sum.push_back(Vec3::Zero());
       count.push_back(0);

@@ -4,7 +4,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -13,6 +12,7 @@
 #include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
+#include "fruitmesh/core/stopwatch.hpp"
 
 namespace fruitmesh {
 namespace {
@@ -26,7 +26,7 @@ std::string format_number(double value) {
 }
 
 SampleOutcome run_sample(const std::filesystem::path& file, const BatchParams& params) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   SampleOutcome outcome;
   try {
     if (params.all_objects && lowercase_extension(file) == "png") {
@@ -44,8 +44,7 @@ SampleOutcome run_sample(const std::filesystem::path& file, const BatchParams& p
   } catch (const std::exception& e) {
     outcome.error = std::string("internal error: ") + e.what();
   }
-  outcome.ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  outcome.ms = clock.elapsed_ms();
   return outcome;
 }
 

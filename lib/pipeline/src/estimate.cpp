@@ -1,6 +1,5 @@
 #include "fruitmesh/pipeline/estimate.hpp"
 
-#include <chrono>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -8,26 +7,12 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/core/normals.hpp"
+#include "fruitmesh/core/stopwatch.hpp"
 
 namespace fruitmesh {
 namespace {
 
 constexpr double kCubicMetresToCm3 = 1e6;
-
-/// Times one stage into `timings`.
-template <typename Stage>
-auto timed(std::vector<std::pair<std::string, double>>& timings, const char* name, Stage&& stage) {
-  const auto start = std::chrono::steady_clock::now();
-  auto result = stage();
-  timings.emplace_back(
-      name,
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  return result;
-}
-
-}  // namespace
-
-namespace {
 
 /// With nothing under the object, the frame is built on a virtual plane perpendicular to the
 /// viewing ray through the fruit's centroid, this far behind it: the fruit frame's z then runs
@@ -82,7 +67,7 @@ void require_offered(const Strategy& strategy) { static_cast<void>(strategy_name
 
 /// The chain after segmentation: smoothing, frame, completion, surface, measures.
 EstimateResult estimate_segmented(const SegmentResult& segment, const EstimateParams& params,
-                                  std::vector<std::pair<std::string, double>> prior_timings) {
+                                  Timings prior_timings) {
   EstimateResult result;
   result.timings_ms = std::move(prior_timings);
   auto& timings = result.timings_ms;
@@ -197,8 +182,7 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
     volume_m3 *= kHeightfieldShapeFactor;
   }
 
-  result.mesh_camera = std::move(mesh);
-  for (Vec3& v : result.mesh_camera.vertices) v = transform_point(frame.T_camera_fruit, v);
+  result.mesh_camera = transform_mesh(std::move(mesh), frame.T_camera_fruit);
   result.on_table = segment.on_table;
   result.z_plane_m = segment.on_table ? frame.z_plane_m : std::numeric_limits<double>::quiet_NaN();
   result.aabb_min = frame.aabb_min;
@@ -228,7 +212,7 @@ EstimateResult estimate_segmented(const SegmentResult& segment, const EstimatePa
 EstimateResult estimate_fruit(const PointCloud& camera_cloud, const EstimateParams& params,
                               const ObjectChoice& choice) {
   require_offered(params.strategy);
-  std::vector<std::pair<std::string, double>> timings;
+  Timings timings;
   const SegmentResult segment = timed(
       timings, "segment", [&] { return segment_fruit(camera_cloud, params.segment, choice); });
   return estimate_segmented(segment, params, std::move(timings));

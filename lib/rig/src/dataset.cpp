@@ -1,7 +1,6 @@
 #include "fruitmesh/rig/dataset.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -16,6 +15,7 @@
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/core/primitives.hpp"
+#include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/rig/view_output.hpp"
 #include "random.hpp"
 
@@ -76,11 +76,6 @@ struct FruitFacts {
   double reach_m = 0;     ///< largest horizontal distance of a vertex from the centroid, lying
   std::string mesh_file;  ///< truth mesh, relative to the dataset folder
 };
-
-double elapsed_ms(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
-      .count();
-}
 
 /// x with at least `min_decimals` decimals and at most 6, trailing zeros beyond the minimum
 /// dropped ("0.25", "0.255"); the integer part zero-padded to `int_width` digits.
@@ -675,12 +670,12 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
   check_params(params);
   const std::vector<FruitFacts> facts = fruit_facts(fruits, params);
   ScanResult result;
-  const auto pile_start = std::chrono::steady_clock::now();
+  const Stopwatch pile_clock;
   const std::vector<PlannedScene> scenes =
       params.frame_scenes > 0  ? frame_scenes(fruits, facts, params)
       : params.pile_copies > 0 ? pile_scenes(fruits, facts, params)
                                : single_fruit_scenes(fruits, facts, params);
-  result.pile_ms = params.pile_copies > 0 ? elapsed_ms(pile_start) : 0.0;
+  result.pile_ms = params.pile_copies > 0 ? pile_clock.elapsed_ms() : 0.0;
   for (const PlannedScene& s : scenes) {
     for (const auto& [height, roll] : s.views) {
       if (!(height > s.top_z)) {
@@ -738,11 +733,11 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
           record.objects.back().maturity = maturity_name(stage);
           record.maturity = fruits_in_view == 1 ? record.objects.back().maturity : "";
         }
-        auto clock = std::chrono::steady_clock::now();
+        Stopwatch clock;
         renderer.render(camera, view);
-        result.render_ms += elapsed_ms(clock);
+        result.render_ms += clock.elapsed_ms();
 
-        clock = std::chrono::steady_clock::now();
+        clock.restart();
         NoiseParams noise = domain.noise;
         noise.seed =
             detail::mix_seed(params.seed, static_cast<std::uint64_t>(detail::Stream::kNoise),
@@ -757,9 +752,9 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
             ++record.fruit_points;
           }
         }
-        result.noise_ms += elapsed_ms(clock);
+        result.noise_ms += clock.elapsed_ms();
 
-        clock = std::chrono::steady_clock::now();
+        clock.restart();
         const std::string stem =
             view_stem(s.id, height, roll) + (belt ? "_t" + std::to_string(step) : "");
         record.file = "clouds/" + stem + ".ply";
@@ -772,7 +767,7 @@ ScanResult write_scan(const std::vector<DatasetFruit>& fruits, const std::filesy
         result.bytes_written += write_bytes(out / "rgb" / (stem + ".png"), encode_rgb_png(view));
         result.bytes_written +=
             write_bytes(out / "labels" / (stem + ".png"), encode_label_png(view, mask));
-        result.write_ms += elapsed_ms(clock);
+        result.write_ms += clock.elapsed_ms();
 
         record.mass_g = s.mass_g;
         record.volume_cm3 = s.volume_cm3;

@@ -137,10 +137,4 @@ Mat4 place_on_table(const Mesh& mesh, const Vec3& centroid, const Mat3& R_world_
   return T;
 }
 
-Mesh transform_mesh(const Mesh& mesh, const Mat4& T) {
-  Mesh out = mesh;
-  for (Vec3& v : out.vertices) v = transform_point(T, v);
-  return out;
-}
-
 }  // namespace fruitmesh::rig

@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "fruitmesh/core/cell_key.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/kdtree.hpp"
 
@@ -22,8 +23,6 @@ constexpr double kCliqueSideFactor = 1.0 - 1e-6;
 // The grid is used up to this many cells along an axis (keys take 21 bits per axis); a
 // tolerance far below the cloud's extent goes to the kd-tree instead.
 constexpr double kMaxCellsPerAxis = 1 << 20;
-
-constexpr int kKeyBits = 21;
 
 // Linked: the test and the arithmetic of KdTree::radius (squared differences summed x, y, z,
 // compared with tolerance^2), so that both paths build the same graph.
@@ -77,11 +76,10 @@ class CliqueGrid {
 
     std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
     for (std::size_t i = 0; i < n; ++i) {
-      std::uint64_t key = 0;
-      for (int axis = 0; axis < 3; ++axis) {
-        key = (key << kKeyBits) | static_cast<std::uint64_t>((points[i][axis] - lo[axis]) / side);
-      }
-      keyed[i] = {key, i};
+      const auto cell = [&](int axis) {
+        return static_cast<std::uint64_t>((points[i][axis] - lo[axis]) / side);
+      };
+      keyed[i] = {pack_cell_key(cell(0), cell(1), cell(2)), i};
     }
     std::sort(keyed.begin(), keyed.end());
     slot_point_.resize(n);
@@ -147,25 +145,22 @@ class CliqueGrid {
   // first pass's).
   template <typename Visit>
   void for_each_later_cell_within(std::size_t c, int reach, Visit&& visit) const {
-    constexpr std::uint64_t kMask = (std::uint64_t{1} << kKeyBits) - 1;
     const std::uint64_t key = cell_key_[c];
-    const std::int64_t cx = static_cast<std::int64_t>(key >> (2 * kKeyBits));
-    const std::int64_t cy = static_cast<std::int64_t>((key >> kKeyBits) & kMask);
-    const std::int64_t cz = static_cast<std::int64_t>(key & kMask);
+    const auto [cx, cy, cz] = unpack_cell_key(key);
     for (std::int64_t x = cx; x <= cx + reach; ++x) {  // earlier x: earlier keys
       for (std::int64_t y = std::max<std::int64_t>(cy - reach, 0); y <= cy + reach; ++y) {
         const bool column_near = x - cx <= 1 && std::abs(y - cy) <= 1;
         // The cells (x, y, cz - reach .. cz + reach) are consecutive keys.
         const auto column = [&](std::int64_t z) {
-          return (static_cast<std::uint64_t>(x) << (2 * kKeyBits)) |
-                 (static_cast<std::uint64_t>(y) << kKeyBits) | static_cast<std::uint64_t>(z);
+          return pack_cell_key(static_cast<std::uint64_t>(x), static_cast<std::uint64_t>(y),
+                               static_cast<std::uint64_t>(z));
         };
         const std::uint64_t first =
             std::max(column(std::max<std::int64_t>(cz - reach, 0)), key + 1);
         const std::uint64_t last = column(cz + reach);
         for (auto it = std::lower_bound(cell_key_.begin(), cell_key_.end(), first);
              it != cell_key_.end() && *it <= last; ++it) {
-          const std::int64_t z = static_cast<std::int64_t>(*it & kMask);
+          const std::int64_t z = unpack_cell_key(*it)[2];
           if (reach == 2 && column_near && std::abs(z - cz) <= 1) continue;
           visit(static_cast<std::size_t>(it - cell_key_.begin()));
         }

@@ -1,12 +1,12 @@
 #include "fruitmesh/volume/audit.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/volume/exact_volume.hpp"
 #include "fruitmesh/volume/mesh_repair.hpp"
 
@@ -17,14 +17,13 @@ namespace {
 template <typename Method>
 VolumeFigure measure(Method&& method) {
   VolumeFigure figure;
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch clock;
   try {
     figure.volume_m3 = method();
   } catch (const Error& e) {
     figure.reason = e.what();
   }
-  figure.ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  figure.ms = clock.elapsed_ms();
   return figure;
 }
 

@@ -23,6 +23,7 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
+#include "fruitmesh/core/statistics.hpp"
 #include "fruitmesh/volume/mesh_repair.hpp"
 
 namespace fruitmesh {
@@ -53,21 +54,6 @@ std::string tetgen_failure(int code) {
       return "TetGen failed with code " + std::to_string(code);
   }
 }
-
-/// Neumaier's compensated sum: the result is within about one rounding of the exact sum of the
-/// rounded tetrahedron volumes, however many there are.
-class CompensatedSum {
- public:
-  void add(double term) {
-    const double next = sum_ + term;
-    compensation_ += std::abs(sum_) >= std::abs(term) ? (sum_ - next) + term : (term - next) + sum_;
-    sum_ = next;
-  }
-  double value() const { return sum_ + compensation_; }
-
- private:
-  double sum_ = 0, compensation_ = 0;
-};
 
 // libtet 1.5.0 can end the process on surfaces it should accept: an assertion in its cavity
 // filling (tetgen.cxx:16432, fillcavity) fires on some closed, self-intersection-free convex

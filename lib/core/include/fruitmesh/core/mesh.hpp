@@ -26,4 +26,10 @@ struct Mesh {
   bool empty() const { return faces.empty(); }
 };
 
+/// The mesh with every vertex mapped by T (a rigid or affine transform); the faces as they were.
+inline Mesh transform_mesh(Mesh mesh, const Mat4& T) {
+  for (Vec3& v : mesh.vertices) v = transform_point(T, v);
+  return mesh;
+}
+
 }  // namespace fruitmesh

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Order statistics shared by the modules.
+/// Order statistics and the compensated sum shared by the modules.
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +8,21 @@
 #include <vector>
 
 namespace fruitmesh {
+
+/// Neumaier's compensated sum: within about one rounding of the exact sum of the terms
+/// however many there are (exact for integer-valued terms that fit a double).
+class CompensatedSum {
+ public:
+  void add(double term) {
+    const double next = sum_ + term;
+    compensation_ += std::abs(sum_) >= std::abs(term) ? (sum_ - next) + term : (term - next) + sum_;
+    sum_ = next;
+  }
+  double value() const { return sum_ + compensation_; }
+
+ private:
+  double sum_ = 0, compensation_ = 0;
+};
 
 /// Median (mean of the two middle values for an even count, 0 for none); reorders `values`.
 inline double median(std::vector<double>& values) {

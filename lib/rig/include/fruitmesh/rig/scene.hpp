@@ -46,7 +46,4 @@ LyingPose lying_pose(const Mesh& mesh, const LyingPoseParams& params = {});
 Mat4 place_on_table(const Mesh& mesh, const Vec3& centroid, const Mat3& R_world_model,
                     double yaw_rad, double x_m, double y_m);
 
-/// The mesh with every vertex mapped by T.
-Mesh transform_mesh(const Mesh& mesh, const Mat4& T);
-
 }  // namespace fruitmesh::rig
