@@ -30,6 +30,15 @@ T byteswap_value(T value) {
   return value;
 }
 
+/// The T stored at `bytes`, which need not be aligned, byte-swapped when `swap`, as a double:
+/// the binary readers' one way to decode a scalar from a record.
+template <typename T>
+double load_binary(const char* bytes, bool swap) {
+  T value;
+  std::memcpy(&value, bytes, sizeof(T));
+  return static_cast<double>(swap ? byteswap_value(value) : value);
+}
+
 /// Reads fixed-size binary values in either byte order.
 class ByteCursor {
  public:

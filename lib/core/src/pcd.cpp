@@ -49,6 +49,10 @@ PcdHeader parse_header(std::string_view bytes, const std::string& name) {
     if (n == 0 || words[0].front() == '#') continue;
     const std::string_view key = words[0];
     const auto rest = [&] { return std::vector<std::string_view>(words + 1, words + n); };
+    const auto count = [&](const char* what) {
+      if (n != 2) text.fail(std::string("PCD ") + what + " needs one value");
+      return text.parse_int<std::uint64_t>(words[1], what);
+    };
     if (key == "VERSION" || key == "VIEWPOINT") {
       continue;
     } else if (key == "FIELDS" || key == "COLUMNS") {
@@ -62,15 +66,12 @@ PcdHeader parse_header(std::string_view bytes, const std::string& name) {
     } else if (key == "COUNT") {
       counts = rest();
     } else if (key == "WIDTH") {
-      if (n != 2) text.fail("PCD WIDTH needs one value");
-      header.width = text.parse_int<std::uint64_t>(words[1], "WIDTH");
+      header.width = count("WIDTH");
       have_width = true;
     } else if (key == "HEIGHT") {
-      if (n != 2) text.fail("PCD HEIGHT needs one value");
-      header.height = text.parse_int<std::uint64_t>(words[1], "HEIGHT");
+      header.height = count("HEIGHT");
     } else if (key == "POINTS") {
-      if (n != 2) text.fail("PCD POINTS needs one value");
-      header.points = text.parse_int<std::uint64_t>(words[1], "POINTS");
+      header.points = count("POINTS");
       have_points = true;
     } else if (key == "DATA") {
       if (n != 2) text.fail("PCD DATA needs one encoding");
@@ -125,66 +126,31 @@ PcdHeader parse_header(std::string_view bytes, const std::string& name) {
   return header;
 }
 
+/// An integer of `size` bytes (1, 2, 4 or 8), decoded as the type of that size given.
+template <typename Int8, typename Int16, typename Int32, typename Int64>
+double decode_integer(const char* p, std::size_t size) {
+  switch (size) {
+    case 1:
+      return load_binary<Int8>(p, false);
+    case 2:
+      return load_binary<Int16>(p, false);
+    case 4:
+      return load_binary<Int32>(p, false);
+    default:
+      return load_binary<Int64>(p, false);
+  }
+}
+
 /// Decodes one scalar of a field from little-endian bytes (PCL writes host order, and every
 /// machine PCL runs on is little endian).
 double decode_scalar(const char* p, const PcdField& f) {
   switch (f.type) {
     case 'F':
-      if (f.size == 4) {
-        float v;
-        std::memcpy(&v, p, 4);
-        return v;
-      } else {
-        double v;
-        std::memcpy(&v, p, 8);
-        return v;
-      }
+      return f.size == 4 ? load_binary<float>(p, false) : load_binary<double>(p, false);
     case 'I':
-      switch (f.size) {
-        case 1: {
-          std::int8_t v;
-          std::memcpy(&v, p, 1);
-          return v;
-        }
-        case 2: {
-          std::int16_t v;
-          std::memcpy(&v, p, 2);
-          return v;
-        }
-        case 4: {
-          std::int32_t v;
-          std::memcpy(&v, p, 4);
-          return v;
-        }
-        default: {
-          std::int64_t v;
-          std::memcpy(&v, p, 8);
-          return static_cast<double>(v);
-        }
-      }
+      return decode_integer<std::int8_t, std::int16_t, std::int32_t, std::int64_t>(p, f.size);
     default:
-      switch (f.size) {
-        case 1: {
-          std::uint8_t v;
-          std::memcpy(&v, p, 1);
-          return v;
-        }
-        case 2: {
-          std::uint16_t v;
-          std::memcpy(&v, p, 2);
-          return v;
-        }
-        case 4: {
-          std::uint32_t v;
-          std::memcpy(&v, p, 4);
-          return v;
-        }
-        default: {
-          std::uint64_t v;
-          std::memcpy(&v, p, 8);
-          return static_cast<double>(v);
-        }
-      }
+      return decode_integer<std::uint8_t, std::uint16_t, std::uint32_t, std::uint64_t>(p, f.size);
   }
 }
 

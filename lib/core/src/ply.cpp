@@ -33,23 +33,37 @@ std::optional<PlyType> ply_type_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-std::size_t ply_type_size(PlyType type) {
-  switch (type) {
-    case PlyType::kInt8:
-    case PlyType::kUint8:
-      return 1;
-    case PlyType::kInt16:
-    case PlyType::kUint16:
-      return 2;
-    case PlyType::kInt32:
-    case PlyType::kUint32:
-    case PlyType::kFloat32:
-      return 4;
-    case PlyType::kFloat64:
-      return 8;
-  }
-  return 0;
+/// What reading a type takes: its size and the decoder of one binary value of it.
+struct PlyTypeTraits {
+  PlyType type;
+  std::size_t size;
+  double (*load)(const char* bytes, bool swap);
+};
+
+template <typename T>
+constexpr PlyTypeTraits traits_of(PlyType type) {
+  return {type, sizeof(T), &load_binary<T>};
 }
+
+/// Every type's C++ counterpart, in the order of PlyType.
+constexpr PlyTypeTraits kPlyTypes[] = {
+    traits_of<std::int8_t>(PlyType::kInt8),   traits_of<std::uint8_t>(PlyType::kUint8),
+    traits_of<std::int16_t>(PlyType::kInt16), traits_of<std::uint16_t>(PlyType::kUint16),
+    traits_of<std::int32_t>(PlyType::kInt32), traits_of<std::uint32_t>(PlyType::kUint32),
+    traits_of<float>(PlyType::kFloat32),      traits_of<double>(PlyType::kFloat64)};
+
+static_assert(
+    [] {
+      for (std::size_t i = 0; i < std::size(kPlyTypes); ++i) {
+        if (kPlyTypes[i].type != static_cast<PlyType>(i)) return false;
+      }
+      return std::size(kPlyTypes) == static_cast<std::size_t>(PlyType::kFloat64) + 1;
+    }(),
+    "kPlyTypes lists every PlyType in its order");
+
+const PlyTypeTraits& traits(PlyType type) { return kPlyTypes[static_cast<std::size_t>(type)]; }
+
+std::size_t ply_type_size(PlyType type) { return traits(type).size; }
 
 bool ply_type_is_integer(PlyType type) {
   return type != PlyType::kFloat32 && type != PlyType::kFloat64;
@@ -167,25 +181,8 @@ class PlyBodyReader {
 
   double scalar(PlyType type) {
     if (encoding_ == PlyEncoding::kAscii) return text_.next_double("PLY property");
-    switch (type) {
-      case PlyType::kInt8:
-        return binary_.read<std::int8_t>("PLY property");
-      case PlyType::kUint8:
-        return binary_.read<std::uint8_t>("PLY property");
-      case PlyType::kInt16:
-        return binary_.read<std::int16_t>("PLY property");
-      case PlyType::kUint16:
-        return binary_.read<std::uint16_t>("PLY property");
-      case PlyType::kInt32:
-        return binary_.read<std::int32_t>("PLY property");
-      case PlyType::kUint32:
-        return binary_.read<std::uint32_t>("PLY property");
-      case PlyType::kFloat32:
-        return binary_.read<float>("PLY property");
-      case PlyType::kFloat64:
-        return binary_.read<double>("PLY property");
-    }
-    return 0;
+    const PlyTypeTraits& t = traits(type);
+    return t.load(binary_.take(t.size, "PLY property").data(), binary_.swaps());
   }
 
   /// A list's length, checked to be a whole non-negative number whose items can still fit.
@@ -291,33 +288,8 @@ std::optional<FixedLayout> fixed_layout(const PlyElement& element) {
   return layout;
 }
 
-template <typename T>
-double load_binary(const char* bytes, bool swap) {
-  T value;
-  std::memcpy(&value, bytes, sizeof(T));
-  return static_cast<double>(swap ? byteswap_value(value) : value);
-}
-
 double load_binary_scalar(const char* bytes, PlyType type, bool swap) {
-  switch (type) {
-    case PlyType::kInt8:
-      return load_binary<std::int8_t>(bytes, swap);
-    case PlyType::kUint8:
-      return load_binary<std::uint8_t>(bytes, swap);
-    case PlyType::kInt16:
-      return load_binary<std::int16_t>(bytes, swap);
-    case PlyType::kUint16:
-      return load_binary<std::uint16_t>(bytes, swap);
-    case PlyType::kInt32:
-      return load_binary<std::int32_t>(bytes, swap);
-    case PlyType::kUint32:
-      return load_binary<std::uint32_t>(bytes, swap);
-    case PlyType::kFloat32:
-      return load_binary<float>(bytes, swap);
-    case PlyType::kFloat64:
-      return load_binary<double>(bytes, swap);
-  }
-  return 0;
+  return traits(type).load(bytes, swap);
 }
 
 /// Appends the triple (a, b, c) of every binary record in `records`: positions or normals.
