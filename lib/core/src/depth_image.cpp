@@ -21,6 +21,14 @@ std::uint16_t sample16(const PngImage& image, std::size_t i) {
   return static_cast<std::uint16_t>(image.bytes[2 * i] << 8 | image.bytes[2 * i + 1]);
 }
 
+/// One value a pixel of a decoded image, `pixel(i)` for pixel i in row-major order.
+template <typename T, typename Pixel>
+std::vector<T> per_pixel(const PngImage& image, Pixel pixel) {
+  std::vector<T> out(static_cast<std::size_t>(image.width) * image.height);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = pixel(i);
+  return out;
+}
+
 constexpr std::uint32_t kMaxSide = 16384;  ///< no depth camera comes near this many pixels a side
 
 /// zlib's fastest level, rows Sub-filtered, run-length strategy: OpenCV's default, with which
@@ -100,10 +108,7 @@ DepthImage decode_depth_png(std::string_view png_bytes, const Intrinsics& intrin
   depth.intrinsics = intrinsics;
   depth.intrinsics.width = image.width;
   depth.intrinsics.height = image.height;
-  depth.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
-  for (std::size_t i = 0; i < depth.pixels.size(); ++i) {
-    depth.pixels[i] = sample16(image, i);
-  }
+  depth.pixels = per_pixel<std::uint16_t>(image, [&](std::size_t i) { return sample16(image, i); });
   return depth;
 }
 
@@ -152,14 +157,11 @@ PointCloud depth_to_cloud(const DepthImage& depth) {
 
 ColorImage decode_color_png(std::string_view png_bytes, const std::string& name, int max_side) {
   const PngImage image = decode_png(png_bytes, name, PngLayout::kRgb8, max_side);
-  ColorImage out;
-  out.width = image.width;
-  out.height = image.height;
-  out.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
-  for (std::size_t i = 0; i < out.pixels.size(); ++i) {
-    out.pixels[i] = {image.bytes[3 * i], image.bytes[3 * i + 1], image.bytes[3 * i + 2]};
-  }
-  return out;
+  return {.width = image.width,
+          .height = image.height,
+          .pixels = per_pixel<Rgb8>(image, [&](std::size_t i) {
+            return Rgb8{image.bytes[3 * i], image.bytes[3 * i + 1], image.bytes[3 * i + 2]};
+          })};
 }
 
 ColorImage read_color_image(const std::filesystem::path& png) {
@@ -182,14 +184,11 @@ void attach_colors(DepthCloud& depth_cloud, const ColorImage& color, int width, 
 
 LabelImage decode_label_png(std::string_view png_bytes, const std::string& name, int max_side) {
   const PngImage image = decode_png(png_bytes, name, PngLayout::kGreyLabels, max_side);
-  LabelImage out;
-  out.width = image.width;
-  out.height = image.height;
-  out.labels.resize(static_cast<std::size_t>(image.width) * image.height);
-  for (std::size_t i = 0; i < out.labels.size(); ++i) {
-    out.labels[i] = image.bit_depth == 8 ? image.bytes[i] : sample16(image, i);
-  }
-  return out;
+  return {.width = image.width,
+          .height = image.height,
+          .labels = per_pixel<std::uint16_t>(image, [&](std::size_t i) {
+            return image.bit_depth == 8 ? image.bytes[i] : sample16(image, i);
+          })};
 }
 
 LabelImage read_label_image(const std::filesystem::path& png) {
