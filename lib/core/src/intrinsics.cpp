@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fruitmesh/core/error.hpp"
@@ -18,6 +19,15 @@ namespace {
 
 using Json = nlohmann::json;
 using Vec2 = Eigen::Vector2d;
+
+/// Every model's name, as distortion_name gives it and as the readers take it.
+constexpr std::pair<Distortion, const char*> kDistortionNames[] = {
+    {Distortion::kNone, "none"},
+    {Distortion::kBrownConrady, "brown_conrady"},
+    {Distortion::kModifiedBrownConrady, "modified_brown_conrady"},
+    {Distortion::kInverseBrownConrady, "inverse_brown_conrady"},
+    {Distortion::kRationalPolynomial, "rational_polynomial"},
+};
 
 // ---- distortion ----------------------------------------------------------------------------
 
@@ -122,6 +132,17 @@ std::vector<double> numbers_at(const Json& json, const char* key, const std::str
   return out;
 }
 
+/// The intrinsics of a format that must state the image size, begun: the format's name and
+/// the size under `width_key` and `height_key`.
+Intrinsics sized_intrinsics(const char* format, const Json& json, const char* width_key,
+                            const char* height_key, const std::string& name) {
+  Intrinsics in;
+  in.format = format;
+  in.width = size_at(json, width_key, name, true);
+  in.height = size_at(json, height_key, name, true);
+  return in;
+}
+
 /// `depth_scale` when given (units per metre if >= 1, metres per unit below), else `fallback`
 /// metres per unit.
 double metres_per_unit(const Json& json, const std::string& name, double fallback) {
@@ -173,11 +194,11 @@ Distortion distortion_from(const Json& model, const std::string& name) {
   }
   if (!model.is_string()) throw Error(name + ": intrinsics distortion model is not a name");
   const std::string key = normalized_model_name(model.get<std::string>());
-  if (key.empty() || key == "none") return Distortion::kNone;
-  if (key == "brown_conrady" || key == "plumb_bob") return Distortion::kBrownConrady;
-  if (key == "modified_brown_conrady") return Distortion::kModifiedBrownConrady;
-  if (key == "inverse_brown_conrady") return Distortion::kInverseBrownConrady;
-  if (key == "rational_polynomial") return Distortion::kRationalPolynomial;
+  if (key.empty()) return Distortion::kNone;
+  if (key == "plumb_bob") return Distortion::kBrownConrady;  // ROS's name for it
+  for (const auto& [distortion, distortion_key] : kDistortionNames) {
+    if (key == distortion_key) return distortion;
+  }
   throw Error(name + ": intrinsics distortion model '" + model.get<std::string>() +
               "' is not supported: fruitmesh undistorts none, Brown-Conrady (plumb_bob), "
               "modified and inverse Brown-Conrady, rational_polynomial");
@@ -220,10 +241,7 @@ Intrinsics from_fruitmesh(const Json& json, const std::string& name) {
 }
 
 Intrinsics from_open3d(const Json& json, const std::string& name) {
-  Intrinsics in;
-  in.format = "open3d";
-  in.width = size_at(json, "width", name, true);
-  in.height = size_at(json, "height", name, true);
+  Intrinsics in = sized_intrinsics("open3d", json, "width", "height", name);
   set_camera_matrix(in, numbers_at(json, "intrinsic_matrix", name, {9}), true, name,
                     "intrinsic_matrix");
   in.metres_per_unit = metres_per_unit(json, name, 0.001);
@@ -231,10 +249,7 @@ Intrinsics from_open3d(const Json& json, const std::string& name) {
 }
 
 Intrinsics from_realsense(const Json& json, const std::string& name) {
-  Intrinsics in;
-  in.format = "realsense";
-  in.width = size_at(json, "width", name, true);
-  in.height = size_at(json, "height", name, true);
+  Intrinsics in = sized_intrinsics("realsense", json, "width", "height", name);
   in.fx = number_at(json, "fx", name);
   in.fy = number_at(json, "fy", name);
   in.cx = number_at(json, "ppx", name);
@@ -257,10 +272,7 @@ void set_ros_distortion(Intrinsics& in, const Json& json, const std::vector<doub
 
 /// ROS CameraInfo: `K`/`D` (ROS 1) or `k`/`d` (ROS 2).
 Intrinsics from_ros(const Json& json, const std::string& name) {
-  Intrinsics in;
-  in.format = "ros";
-  in.width = size_at(json, "width", name, true);
-  in.height = size_at(json, "height", name, true);
+  Intrinsics in = sized_intrinsics("ros", json, "width", "height", name);
   const char* K = json.contains("K") ? "K" : "k";
   const char* D = json.contains("D") ? "D" : "d";
   set_camera_matrix(in, numbers_at(json, K, name, {9}), false, name, K);
@@ -279,10 +291,7 @@ Intrinsics from_ros_calibration(const Json& json, const std::string& name) {
     }
     return json[key];
   };
-  Intrinsics in;
-  in.format = "ros-calibration";
-  in.width = size_at(json, "image_width", name, true);
-  in.height = size_at(json, "image_height", name, true);
+  Intrinsics in = sized_intrinsics("ros-calibration", json, "image_width", "image_height", name);
   set_camera_matrix(in, numbers_at(data("camera_matrix"), "data", name, {9}), false, name,
                     "camera_matrix");
   in.metres_per_unit = metres_per_unit(json, name, 0.001);
@@ -297,17 +306,8 @@ Intrinsics from_ros_calibration(const Json& json, const std::string& name) {
 }  // namespace
 
 const char* distortion_name(Distortion model) {
-  switch (model) {
-    case Distortion::kNone:
-      return "none";
-    case Distortion::kBrownConrady:
-      return "brown_conrady";
-    case Distortion::kModifiedBrownConrady:
-      return "modified_brown_conrady";
-    case Distortion::kInverseBrownConrady:
-      return "inverse_brown_conrady";
-    case Distortion::kRationalPolynomial:
-      return "rational_polynomial";
+  for (const auto& [distortion, name] : kDistortionNames) {
+    if (distortion == model) return name;
   }
   return "none";
 }
