@@ -1,6 +1,7 @@
 #include "fruitmesh/core/mesh_io.hpp"
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "formats.hpp"
@@ -57,14 +58,32 @@ void check_indices(const detail::PolygonMesh& mesh, const std::string& name) {
   }
 }
 
+/// Each format's file extension and reader.
+struct MeshReader {
+  MeshFormat format;
+  std::string_view extension;
+  detail::PolygonMesh (*parse)(std::string_view bytes, const std::string& name);
+};
+
+constexpr MeshReader kMeshReaders[] = {{MeshFormat::kPly, "ply", detail::parse_ply_mesh},
+                                       {MeshFormat::kObj, "obj", detail::parse_obj},
+                                       {MeshFormat::kOff, "off", detail::parse_off},
+                                       {MeshFormat::kStl, "stl", detail::parse_stl}};
+
+const MeshReader& reader_of(MeshFormat format) {
+  for (const MeshReader& reader : kMeshReaders) {
+    if (reader.format == format) return reader;
+  }
+  throw Error("no reader for mesh format " + std::to_string(static_cast<int>(format)));
+}
+
 }  // namespace
 
 MeshFormat mesh_format_from_path(const std::filesystem::path& path) {
   const std::string ext = lowercase_extension(path);
-  if (ext == "ply") return MeshFormat::kPly;
-  if (ext == "obj") return MeshFormat::kObj;
-  if (ext == "off") return MeshFormat::kOff;
-  if (ext == "stl") return MeshFormat::kStl;
+  for (const MeshReader& reader : kMeshReaders) {
+    if (ext == reader.extension) return reader.format;
+  }
   throw_file_error(path, (ext.empty() ? std::string("no file extension to tell the mesh format")
                                       : "unknown mesh format '." + ext + "'") +
                              " (expected .ply, .obj, .off or .stl)");
@@ -72,21 +91,7 @@ MeshFormat mesh_format_from_path(const std::filesystem::path& path) {
 
 LoadedMesh parse_mesh(std::string_view bytes, MeshFormat format, const std::string& name) {
   if (bytes.empty()) throw Error(name + ": empty file");
-  detail::PolygonMesh polygons;
-  switch (format) {
-    case MeshFormat::kPly:
-      polygons = detail::parse_ply_mesh(bytes, name);
-      break;
-    case MeshFormat::kObj:
-      polygons = detail::parse_obj(bytes, name);
-      break;
-    case MeshFormat::kOff:
-      polygons = detail::parse_off(bytes, name);
-      break;
-    case MeshFormat::kStl:
-      polygons = detail::parse_stl(bytes, name);
-      break;
-  }
+  detail::PolygonMesh polygons = reader_of(format).parse(bytes, name);
   check_indices(polygons, name);
   LoadedMesh loaded = to_triangle_mesh(std::move(polygons));
   // STL repeats every shared corner: one vertex per position gives the mesh its connectivity.
