@@ -52,21 +52,16 @@ LocalPlane plane_of(const std::vector<Vec3>& points, const NeighborLists& lists,
   const std::size_t end = std::min(lists.row_end(i), begin + (k - 1));
   const Vec3& p = points[i];
   Vec3 sum = Vec3::Zero();
-  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  ScatterSum products;
   for (std::size_t j = begin; j < end; ++j) {
     const Vec3 d = points[lists.indices[j]] - p;
     sum += d;
-    xx += d.x() * d.x();
-    xy += d.x() * d.y();
-    xz += d.x() * d.z();
-    yy += d.y() * d.y();
-    yz += d.y() * d.z();
-    zz += d.z() * d.z();
+    products.add(d);
   }
   const double count = static_cast<double>(end - begin + 1);  // point i, at offset 0
   const Vec3 mean_offset = sum / count;
-  Mat3 scatter;  // eq. 1: sum of (q - mean)(q - mean)^T = sum d d^T - count * mean mean^T
-  scatter << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  // eq. 1: sum of (q - mean)(q - mean)^T = sum d d^T - count * mean mean^T
+  Mat3 scatter = products.matrix();
   scatter.noalias() -= count * mean_offset * mean_offset.transpose();
   const SmallestEigenpair eigen = smallest_eigenpair(scatter);  // eq. 2
   LocalPlane plane;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "fruitmesh/core/normals.hpp"
 #include "fruitmesh/core/statistics.hpp"
 #include "fruitmesh/core/types.hpp"
 
@@ -17,26 +18,15 @@ struct Covariance {
 };
 
 /// Mean and covariance of points[sel[i]] (two passes: the mean first, then centred sums, which
-/// keeps a 0.35 m offset from swamping millimetre spreads). The six distinct products go into
-/// scalars: Eigen's q * q^T builds a 3x3 temporary per point, whose store-forwarding stalls
-/// took a third of the plane fit on 28k points.
+/// keeps a 0.35 m offset from swamping millimetre spreads).
 inline Covariance covariance(const std::vector<Vec3>& points, const std::vector<std::size_t>& sel) {
   Covariance c;
   if (sel.empty()) return c;
   for (std::size_t i : sel) c.mean += points[i];
   c.mean /= static_cast<double>(sel.size());
-  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
-  for (std::size_t i : sel) {
-    const Vec3 q = points[i] - c.mean;
-    xx += q.x() * q.x();
-    xy += q.x() * q.y();
-    xz += q.x() * q.z();
-    yy += q.y() * q.y();
-    yz += q.y() * q.z();
-    zz += q.z() * q.z();
-  }
-  c.matrix << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-  c.matrix /= static_cast<double>(sel.size());
+  ScatterSum products;
+  for (std::size_t i : sel) products.add(points[i] - c.mean);
+  c.matrix = products.matrix() / static_cast<double>(sel.size());
   return c;
 }
 

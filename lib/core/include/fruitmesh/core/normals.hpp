@@ -40,6 +40,28 @@ std::vector<Vec3> estimate_normals(const std::vector<Vec3>& points, const Neighb
 std::vector<Vec3> smooth_to_local_planes(const std::vector<Vec3>& points,
                                          const NeighborLists& lists, std::size_t k);
 
+/// The sum of the outer products d d^T of the vectors added (eq. 1's scatter before the mean
+/// is taken out), kept as its six distinct entries in scalars: Eigen's d * d^T would build a
+/// 3x3 temporary a point, each stored and read back.
+struct ScatterSum {
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+
+  void add(const Vec3& d) {
+    xx += d.x() * d.x();
+    xy += d.x() * d.y();
+    xz += d.x() * d.z();
+    yy += d.y() * d.y();
+    yz += d.y() * d.z();
+    zz += d.z() * d.z();
+  }
+
+  Mat3 matrix() const {
+    Mat3 m;
+    m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return m;
+  }
+};
+
 /// The least-squares plane of a point and its nearest neighbours (paper 001, eqs. 1-2): their
 /// mean and the covariance's smallest eigenvector. `planar` is false for a degenerate
 /// neighbourhood (a line, one point), which has no plane.
