@@ -10,6 +10,8 @@
 #include <opencv2/ml.hpp>
 #include <random>
 #include <set>
+#include <string>
+#include <utility>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
@@ -19,6 +21,13 @@ namespace {
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 constexpr const char* kModelFormat = "fruitmesh-maturity-model";
+
+/// Every classifier's name, in the order an unknown name's error lists them.
+constexpr std::pair<MaturityClassifier, const char*> kClassifierNames[] = {
+    {MaturityClassifier::kSvm, "svm"},
+    {MaturityClassifier::kRandomForest, "rf"},
+    {MaturityClassifier::kKnn, "knn"},
+};
 
 /// Random forest: enough trees that the vote shares settle; depth and leaf size left loose, as
 /// a forest overfits little (Breiman 2001).
@@ -177,20 +186,19 @@ std::vector<std::string> maturity_feature_names(const FrequencyParams& frequency
 }
 
 MaturityClassifier maturity_classifier_from_name(const std::string& name) {
-  if (name == "svm") return MaturityClassifier::kSvm;
-  if (name == "rf") return MaturityClassifier::kRandomForest;
-  if (name == "knn") return MaturityClassifier::kKnn;
-  throw Error("classifier '" + name + "' is not one of svm, rf, knn");
+  for (const auto& [classifier, classifier_name] : kClassifierNames) {
+    if (name == classifier_name) return classifier;
+  }
+  std::string names;
+  for (const auto& entry : kClassifierNames) {
+    names += (names.empty() ? "" : ", ") + std::string(entry.second);
+  }
+  throw Error("classifier '" + name + "' is not one of " + names);
 }
 
 const char* maturity_classifier_name(MaturityClassifier classifier) {
-  switch (classifier) {
-    case MaturityClassifier::kSvm:
-      return "svm";
-    case MaturityClassifier::kRandomForest:
-      return "rf";
-    case MaturityClassifier::kKnn:
-      return "knn";
+  for (const auto& [named, name] : kClassifierNames) {
+    if (named == classifier) return name;
   }
   return "rf";
 }
