@@ -11,14 +11,6 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-/// Horizontal and vertical field of view of the SR300 depth stream, degrees (camera_specs.md).
-constexpr double kSr300HorizontalFovDeg = 68.0;
-constexpr double kSr300VerticalFovDeg = 54.0;
-constexpr int kSr300Width = 640;
-constexpr int kSr300Height = 480;
-/// 1/8 mm: the SR300's depth resolution (Zabatani et al. 2020).
-constexpr double kSr300MetresPerUnit = 0.000125;
-
 }  // namespace
 
 Intrinsics intrinsics_from_fov(int width, int height, double horizontal_fov_deg,
@@ -47,8 +39,9 @@ Intrinsics intrinsics_from_fov(int width, int height, double horizontal_fov_deg,
 }
 
 Intrinsics sr300_depth_intrinsics() {
-  return intrinsics_from_fov(kSr300Width, kSr300Height, kSr300HorizontalFovDeg,
-                             kSr300VerticalFovDeg, kSr300MetresPerUnit);
+  // 640 x 480 pixels over 68 x 54 degrees, depth in units of 1/8 mm: camera.hpp gives the
+  // sources.
+  return intrinsics_from_fov(640, 480, 68.0, 54.0, 0.000125);
 }
 
 Mat4 top_down_camera_pose(const Vec3& target_world, double height_m, double roll_deg) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "fruitmesh/core/distance_transform.hpp"
 #include "fruitmesh/core/error.hpp"
@@ -23,6 +24,12 @@ constexpr double kOcclusionToleranceM = 0.002;
 /// Multipath biases below this are not counted (NoiseResult::multipath): a tenth of a
 /// millimetre, below every model's quantisation step.
 constexpr double kMultipathCountM = 1e-4;
+
+/// Every model's name, in the order of NoiseModel.
+constexpr std::pair<NoiseModel, const char*> kNoiseModelNames[] = {
+    {NoiseModel::kNone, "none"}, {NoiseModel::kSr300, "sr300"}, {NoiseModel::kD435, "d435"},
+    {NoiseModel::kTof, "tof"},   {NoiseModel::kGauss, "gauss"},
+};
 
 bool is_kept(const std::vector<std::uint8_t>* mask, std::size_t i) {
   return mask == nullptr || (*mask)[i] != 0;
@@ -206,32 +213,26 @@ void check_noise_params(const NoiseParams& p) {
 }
 
 NoiseModel parse_noise_model(std::string_view name) {
-  for (const NoiseModel model : {NoiseModel::kNone, NoiseModel::kSr300, NoiseModel::kD435,
-                                 NoiseModel::kTof, NoiseModel::kGauss}) {
-    if (name == noise_model_name(model)) return model;
+  for (const auto& [model, model_name] : kNoiseModelNames) {
+    if (name == model_name) return model;
   }
   throw Error("unknown noise model '" + std::string(name) +
               "' (expected none, sr300, d435, tof or gauss)");
 }
 
 std::string noise_model_name(NoiseModel model) {
-  switch (model) {
-    case NoiseModel::kNone:
-      return "none";
-    case NoiseModel::kSr300:
-      return "sr300";
-    case NoiseModel::kD435:
-      return "d435";
-    case NoiseModel::kTof:
-      return "tof";
-    case NoiseModel::kGauss:
-      return "gauss";
+  for (const auto& [named, name] : kNoiseModelNames) {
+    if (named == model) return name;
   }
   return "none";
 }
 
 std::vector<NoiseModel> sensor_noise_models() {
-  return {NoiseModel::kSr300, NoiseModel::kD435, NoiseModel::kTof, NoiseModel::kGauss};
+  std::vector<NoiseModel> models;
+  for (const auto& entry : kNoiseModelNames) {
+    if (entry.first != NoiseModel::kNone) models.push_back(entry.first);
+  }
+  return models;
 }
 
 NoiseParams noise_preset(NoiseModel model) {
