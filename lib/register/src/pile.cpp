@@ -682,15 +682,9 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   out.timings_ms.emplace_back("joint", joint_clock.ms());
   Clock spin_clock;
   const DepthGrid wide_grid = grid.widened();
-  detail::SpinContext spin{model, wide_grid, out.plane.plane, icp_fine};
+  detail::SpinContext spin{model, wide_grid, out.plane.plane, p, icp_fine};
   spin.support_distance = p.support_factor * fv;
   spin.points_per_sample = (fv / voxel) * (fv / voxel);  // a feature sample covers fv^2
-  spin.steps = p.spin_steps;
-  spin.max_points = p.max_icp_points;
-  spin.candidate_iterations = p.verify_iterations;
-  spin.polish_iterations = p.polish_iterations;
-  spin.residual_inflation = p.residual_inflation;
-  spin.min_weight = p.min_alternative_weight;
   // The spin is judged on the points off the view's depth edges (a band about a pixel wide:
   // cells of half a scene voxel), where every depth camera misplaces some; the silhouette
   // itself speaks through the free space. An edge: the neighbouring cell saw only depth
@@ -734,12 +728,9 @@ DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const 
       claims.push_back(o);
     }
     if (k == 0) {
-      out.plane = run.plane;
-      out.input_points = run.input_points;
-      out.above_plane = run.above_plane;
-      out.clusters = run.clusters;
-      out.unexplained = run.unexplained;
-      out.timings_ms = run.timings_ms;
+      // The first run's plane, counts and timings stand for the scene; its objects are claims.
+      out = std::move(run);
+      out.objects.clear();
     } else {
       out.unexplained = std::min(out.unexplained, run.unexplained);
       for (std::size_t t = 0; t < out.timings_ms.size() && t < run.timings_ms.size(); ++t) {

@@ -172,7 +172,8 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
   if (points.size() < 6) return out;
   // Candidates are refined on a stride sample (ICP's basin does not need every point) and
   // compared on every point: the spin is the weakest angle, and ranking needs all the data.
-  const std::size_t stride = (points.size() + ctx.max_points - 1) / ctx.max_points;
+  const std::size_t stride =
+      (points.size() + ctx.params.max_icp_points - 1) / ctx.params.max_icp_points;
   std::vector<Vec3> sample;
   for (std::size_t i = 0; i < points.size(); i += stride) sample.push_back(points[i]);
   const double sample_weight =
@@ -190,7 +191,7 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
   };
   std::vector<Spin> family;
   const auto refine = [&](const Mat4& T) {
-    const IcpResult fit = icp_on(sample, T, ctx.candidate_iterations);
+    const IcpResult fit = icp_on(sample, T, ctx.params.verify_iterations);
     const Mat4 refined = rigid_inverse(fit.T_target_source);
     family.push_back({refined, fit, cost(refined)});
   };
@@ -247,8 +248,8 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
     }
   } else {
     // Off the table (on other fruit): every spin step about the long axis, free ICP.
-    for (int k = 0; k < ctx.steps; ++k) {
-      refine(spun(T_camera_model, model, 2.0 * std::numbers::pi * k / ctx.steps));
+    for (int k = 0; k < ctx.params.spin_steps; ++k) {
+      refine(spun(T_camera_model, model, 2.0 * std::numbers::pi * k / ctx.params.spin_steps));
     }
   }
 
@@ -265,12 +266,12 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
   }
   // The winner polished on every point.
   Spin& best = distinct.front();
-  best.fit = icp_on(points, best.T_camera_model, ctx.polish_iterations);
+  best.fit = icp_on(points, best.T_camera_model, ctx.params.polish_iterations);
   best.T_camera_model = rigid_inverse(best.fit.T_target_source);
   best.cost = cost(best.T_camera_model);
 
   // Posterior weights: exp(-cost / (2 inflation^2)), normalised over the distinct poses.
-  const double scale = 2.0 * ctx.residual_inflation * ctx.residual_inflation;
+  const double scale = 2.0 * ctx.params.residual_inflation * ctx.params.residual_inflation;
   double total = 0.0;
   std::vector<double> weight;
   for (const Spin& s : distinct) {
@@ -281,7 +282,7 @@ SpinResult resolve_spin(const Mat4& T_camera_model, const std::vector<Vec3>& poi
   out.fit = best.fit;
   out.weight = weight.front() / total;
   for (std::size_t i = 1; i < distinct.size(); ++i) {
-    if (weight[i] / total >= ctx.min_weight) {
+    if (weight[i] / total >= ctx.params.min_alternative_weight) {
       out.alternatives.push_back({distinct[i].T_camera_model, weight[i] / total});
     }
   }

@@ -23,16 +23,14 @@ struct SpinContext {
   const PoseTemplate& model;
   const DepthGrid& grid;  ///< the whole scene's nearest depths
   const Plane& table;
-  IcpParams icp;                  ///< distances as detect_objects sets them
-  double support_distance = 0;    ///< [m] a pose this close to the table rests on it
-  double points_per_sample = 1;   ///< scene voxels one template feature sample stands for
-  int steps = 12;                 ///< spins tried over the full turn
-  std::size_t max_points = 400;   ///< candidates are refined on a stride sample of this many
-  int candidate_iterations = 6;   ///< ICP steps refining each candidate
-  int polish_iterations = 5;      ///< ICP steps of the winner on every point
-  double residual_inflation = 1;  ///< the cost's chi-square divided by this squared is the
-                                  ///< evidence: residuals of neighbouring voxels correlate
-  double min_weight = 0.01;       ///< rivals with at least this posterior weight are reported
+  /// The spin's settings: spin_steps, max_icp_points (candidates are refined on a stride
+  /// sample of this many), verify_iterations (ICP steps refining each candidate),
+  /// polish_iterations (the winner's, on every point), residual_inflation and
+  /// min_alternative_weight.
+  const DetectParams& params;
+  IcpParams icp;                 ///< distances as detect_objects sets them
+  double support_distance = 0;   ///< [m] a pose this close to the table rests on it
+  double points_per_sample = 1;  ///< scene voxels one template feature sample stands for
 };
 
 struct SpinResult {
