@@ -51,6 +51,21 @@ void print_json(const Json& json) {
   std::cout << json.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << '\n';
 }
 
+Json timings_json(const Timings& before, const Timings& stages, const Timings& after) {
+  Json timings = Json::object();
+  const auto add = [&](const Timings& part) {
+    for (const auto& [stage, ms] : part) timings[stage] = ms;
+  };
+  add(before);
+  add(stages);
+  add(after);
+  return timings;
+}
+
+void add_json_flag(CLI::App& command, bool& json) {
+  command.add_flag("--json", json, "Print one JSON object instead of text");
+}
+
 void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
   command.add_option("--method", o.method,
                      "One of " + offered_strategy_names() + "; default " + o.method +
@@ -70,8 +85,12 @@ void add_pipeline_options(CLI::App& command, PipelineOptions& o) {
       ->check(CLI::Range(1.0, 90.0));
   command.add_option("--smoothing-k", o.smoothing_k,
                      "Smooth fruit points onto the plane of k neighbours (default 20; 0 off)");
+  add_support_option(command, o.support);
+}
+
+void add_support_option(CLI::App& command, std::string& support) {
   command
-      .add_option("--support", o.support,
+      .add_option("--support", support,
                   "What the fruit rests on: auto (a table when a plane is found, default), "
                   "table, or none (hanging fruit, segmented crops)")
       ->check(CLI::IsMember({"auto", "table", "none"}));

@@ -1,28 +1,56 @@
 #pragma once
-// What every subcommand shares: JSON or text output, wall-clock stage timings.
+// What every subcommand shares: its declaration and common options, JSON or text output,
+// wall-clock stage timings.
 
+#include <CLI/CLI.hpp>
 #include <iosfwd>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
-
-namespace CLI {
-class App;
-}
 
 namespace fruitmesh::cli {
 
 using Json = nlohmann::ordered_json;
 
+/// Adds the subcommand `name` to `root`. Its options fill an Options that the subcommand owns,
+/// and `run` gets them once the command line is parsed. Returns the subcommand and the
+/// options, to declare the options on.
+template <typename Options>
+std::pair<CLI::App*, Options*> add_command(CLI::App& root, const std::string& name,
+                                           const std::string& description,
+                                           void (*run)(const Options&)) {
+  const auto options = std::make_shared<Options>();
+  CLI::App* command = root.add_subcommand(name, description);
+  command->callback([options, run] { run(*options); });
+  return {command, options.get()};
+}
+
+/// Declares --json: one JSON object on stdout instead of text.
+void add_json_flag(CLI::App& command, bool& json);
+
+/// An option's `each` callback that records that the option was given.
+inline auto mark_given(bool& given) {
+  return [&given](const std::string&) { given = true; };
+}
+
 /// Prints one JSON object on stdout.
 void print_json(const Json& json);
 
-/// A vector as a JSON array of three numbers, each times `scale` (1e3 for millimetres).
+/// Millimetres per metre: what the commands that report millimetres scale metres by.
+constexpr double kMmPerM = 1e3;
+
+/// A vector as a JSON array of three numbers, each times `scale` (kMmPerM for millimetres).
 inline Json vec_json(const Vec3& v, double scale = 1.0) {
   return Json::array({v.x() * scale, v.y() * scale, v.z() * scale});
 }
+
+/// A command's `timings_ms`: its own stages `before` the library's, the library's `stages`, and
+/// its own `after` them (the total last), each in the order given.
+Json timings_json(const Timings& before, const Timings& stages, const Timings& after);
 
 /// The pipeline settings estimate, batch and evaluate share; the defaults are the library's.
 struct PipelineOptions {
@@ -35,6 +63,9 @@ struct PipelineOptions {
 
 /// Declares --method, --sor-alpha, --veil-deg, --smoothing-k and --support on a subcommand.
 void add_pipeline_options(CLI::App& command, PipelineOptions& options);
+
+/// Declares --support (auto, table or none: what the fruit rests on).
+void add_support_option(CLI::App& command, std::string& support);
 
 /// The library parameters the options ask for; Error for an unknown method.
 EstimateParams estimate_params(const PipelineOptions& options);

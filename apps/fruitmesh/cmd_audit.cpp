@@ -207,12 +207,12 @@ void run_audit(const AuditOptions& options) {
 }  // namespace
 
 void register_audit(CLI::App& root) {
-  auto options = std::make_shared<AuditOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "audit",
+  const auto [cmd, options] = add_command(
+      root, "audit",
       "Report a mesh's topology (closed, manifold, oriented, self-intersecting, components, "
       "genus), its volume three ways (exact, TetGen, rays), and what welding coincident "
-      "vertices changes; optionally write the repaired mesh and the tetrahedra");
+      "vertices changes; optionally write the repaired mesh and the tetrahedra",
+      run_audit);
   cmd->add_option("MESH", options->mesh, "Mesh file (.ply .obj .off .stl)")->required();
   cmd->add_option("--repair", options->repair_out,
                   "Write the repaired mesh here (weld, drop degenerate faces, orient, fill "
@@ -232,8 +232,7 @@ void register_audit(CLI::App& root) {
   cmd->add_option("--max-hole-edges", options->max_hole_edges,
                   "Repair fills holes with at most this many boundary edges")
       ->capture_default_str();
-  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
-  cmd->callback([options] { run_audit(*options); });
+  add_json_flag(*cmd, options->json);
 }
 
 }  // namespace fruitmesh::cli

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
-#include <memory>
 #include <optional>
 #include <string>
 
@@ -123,8 +122,8 @@ void run_batch_command(const BatchOptions& o) {
 }  // namespace
 
 void register_batch(CLI::App& root) {
-  auto o = std::make_shared<BatchOptions>();
-  CLI::App* cmd = root.add_subcommand("batch", "Estimate every sample of a manifest");
+  const auto [cmd, o] =
+      add_command(root, "batch", "Estimate every sample of a manifest", run_batch_command);
   cmd->add_option("MANIFEST", o->manifest, "Manifest CSV (file,mass_g,...)")->required();
   add_pipeline_options(*cmd, o->pipeline);
   cmd->add_option("--out", o->out, "Results CSV to write")->required();
@@ -135,7 +134,6 @@ void register_batch(CLI::App& root) {
   cmd->add_flag("--all", o->all,
                 "Every object of each view, one row each (column object_id, 0 the largest)");
   cmd->add_flag("--json", o->json, "Print the summary as one JSON object");
-  cmd->callback([o] { run_batch_command(*o); });
 }
 
 }  // namespace fruitmesh::cli
@@ -164,13 +162,12 @@ void run_merge(const MergeOptions& o) {
 }  // namespace
 
 void register_merge(CLI::App& root) {
-  auto o = std::make_shared<MergeOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "merge", "Join the results of batch --shard I/N into the table one batch would write");
+  const auto [cmd, o] = add_command(
+      root, "merge", "Join the results of batch --shard I/N into the table one batch would write",
+      run_merge);
   cmd->add_option("SHARDS", o->shards, "Results CSVs of batch --shard, one per shard")->required();
   cmd->add_option("--out", o->out, "Joined results CSV to write")->required();
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_merge(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

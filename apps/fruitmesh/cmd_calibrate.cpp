@@ -3,7 +3,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <memory>
 #include <string>
 
 #include "cli_support.hpp"
@@ -55,15 +54,14 @@ void run_calibrate(const CalibrateOptions& o) {
 }  // namespace
 
 void register_calibrate(CLI::App& root) {
-  auto o = std::make_shared<CalibrateOptions>();
-  CLI::App* cmd = root.add_subcommand("calibrate", "Fit a weight model to batch results");
+  const auto [cmd, o] =
+      add_command(root, "calibrate", "Fit a weight model to batch results", run_calibrate);
   cmd->add_option("RESULTS", o->results, "Results CSV from 'fruitmesh batch'")->required();
   cmd->add_option("--model", o->model, "method1, method2, xxy, xyz or rf")->required();
   cmd->add_option("--out", o->out, "Model JSON to write")->required();
   cmd->add_option("--collection", o->collection,
                   "Name of the data the model is fitted on, stored in the model file");
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_calibrate(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -272,9 +271,9 @@ void run_compare(const CompareOptions& o) {
 }  // namespace
 
 void register_compare(CLI::App& root) {
-  auto o = std::make_shared<CompareOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "compare", "Volume strategies side by side on one view or a manifest (docs/strategies.md)");
+  const auto [cmd, o] = add_command(
+      root, "compare",
+      "Volume strategies side by side on one view or a manifest (docs/strategies.md)", run_compare);
   cmd->add_option("INPUT", o->input,
                   "One view (cloud, or depth .png with its .json beside it), or a MANIFEST.csv")
       ->required();
@@ -287,12 +286,8 @@ void register_compare(CLI::App& root) {
       ->type_name("DIR");
   cmd->add_option("--jobs", o->jobs, "Worker threads on a manifest (default 1)")
       ->check(CLI::Range(1, 256));
-  cmd->add_option(
-         "--support", o->support,
-         "What the fruit rests on: auto (a table when a plane is found, default), table, or none")
-      ->check(CLI::IsMember({"auto", "table", "none"}));
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_compare(*o); });
+  add_support_option(*cmd, o->support);
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <map>
-#include <memory>
 #include <string>
 
 #include "cli_support.hpp"
@@ -79,10 +78,10 @@ void run_convert(const ConvertOptions& o) {
 }  // namespace
 
 void register_convert(CLI::App& root) {
-  auto o = std::make_shared<ConvertOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "convert",
-      "Rewrite a cloud or mesh in another format or encoding, or a depth PNG as a cloud");
+  const auto [cmd, o] = add_command(
+      root, "convert",
+      "Rewrite a cloud or mesh in another format or encoding, or a depth PNG as a cloud",
+      run_convert);
   cmd->add_option("INPUT", o->input,
                   "Cloud (.ply .pcd .xyz .xyzn), mesh (.ply .obj .off .stl) or 16-bit depth .png")
       ->required();
@@ -101,8 +100,7 @@ void register_convert(CLI::App& root) {
                                                   {"double", ScalarType::kFloat64}};
   cmd->add_option("--scalar", o->scalar, "Coordinate type in PLY and PCD: float or double")
       ->transform(CLI::CheckedTransformer(scalars, CLI::ignore_case));
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_convert(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

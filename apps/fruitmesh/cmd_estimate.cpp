@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -190,16 +189,6 @@ Json fruit_json(const EstimateOptions& o, const EstimateResult& result,
   return j;
 }
 
-/// `timings_ms`: the load, each stage, and the whole command.
-Json timings_json(double load_ms, const std::vector<std::pair<std::string, double>>& stages,
-                  const Stopwatch& total) {
-  Json timings;
-  timings["load"] = load_ms;
-  for (const auto& [stage, ms] : stages) timings[stage] = ms;
-  timings["total"] = total.elapsed_ms();
-  return timings;
-}
-
 std::string mesh_path_for(const std::string& pattern, std::size_t id) {
   std::string path = pattern;
   for (std::size_t at = path.find("{id}"); at != std::string::npos; at = path.find("{id}")) {
@@ -272,7 +261,8 @@ void run_estimate_all(const EstimateOptions& o, const LoadedInput& in, const Est
   }
   Json j;
   j["fruits"] = std::move(fruits);
-  j["timings_ms"] = timings_json(load_ms, scene.timings_ms, total);
+  j["timings_ms"] =
+      timings_json({{"load", load_ms}}, scene.timings_ms, {{"total", total.elapsed_ms()}});
   print_json(j);
 }
 
@@ -340,16 +330,17 @@ void run_estimate(const EstimateOptions& o) {
   }
   Json j = fruit_json(o, result, model, weight_g);
   if (!in.pixels.empty()) j["bbox_px"] = bbox_json(in.pixels, in.width, result.fruit_indices);
-  j["timings_ms"] = timings_json(load_ms, result.timings_ms, total);
+  j["timings_ms"] =
+      timings_json({{"load", load_ms}}, result.timings_ms, {{"total", total.elapsed_ms()}});
   print_json(j);
 }
 
 }  // namespace
 
 void register_estimate(CLI::App& root) {
-  auto o = std::make_shared<EstimateOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "estimate", "Volume and weight of one fruit from one view (paper 000's pipeline)");
+  const auto [cmd, o] = add_command(
+      root, "estimate", "Volume and weight of one fruit from one view (paper 000's pipeline)",
+      run_estimate);
   cmd->add_option("INPUT", o->input,
                   "Cloud (.ply .pcd .xyz) in the camera frame, or a 16-bit depth .png")
       ->required();
@@ -369,8 +360,7 @@ void register_estimate(CLI::App& root) {
   cmd->add_option("--mesh-out", o->mesh_out, "Write the closed fruit mesh (camera frame, metres)");
   cmd->add_option("--units", o->units, "Units of the input cloud: m (default) or mm")
       ->check(CLI::IsMember({"m", "mm"}));
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_estimate(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

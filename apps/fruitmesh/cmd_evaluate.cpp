@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
-#include <memory>
 #include <string>
 
 #include "cli_support.hpp"
@@ -122,17 +121,16 @@ void run_evaluate(const EvaluateOptions& o) {
 }  // namespace
 
 void register_evaluate(CLI::App& root) {
-  auto o = std::make_shared<EvaluateOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "evaluate", "Fit weight models on one half of a manifest and report PCW on the other");
+  const auto [cmd, o] = add_command(
+      root, "evaluate", "Fit weight models on one half of a manifest and report PCW on the other",
+      run_evaluate);
   cmd->add_option("MANIFEST", o->manifest, "Manifest CSV (file,mass_g,fruit_id,...)")->required();
   add_pipeline_options(*cmd, o->pipeline);
   cmd->add_option("--model", o->model, "method1, method2, xxy, xyz, rf, or all (default)");
   cmd->add_option("--split", o->split, "fruit (default: no fruit in both halves) or alternate");
   cmd->add_option("--predictions-out", o->predictions_out, "CSV of per-sample test predictions");
   cmd->add_option("--jobs", o->jobs, "Worker threads (default 1)")->check(CLI::Range(1, 256));
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_evaluate(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

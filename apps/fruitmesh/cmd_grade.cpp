@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <map>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -324,9 +323,10 @@ void run_train(const TrainOptions& o) {
 }  // namespace
 
 void register_grade(CLI::App& root) {
-  auto o = std::make_shared<GradeOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "grade", "Shape, image volume, colour and maturity of a fruit in a colour view (paper 001)");
+  const auto [cmd, o] = add_command(
+      root, "grade",
+      "Shape, image volume, colour and maturity of a fruit in a colour view (paper 001)",
+      run_grade);
   cmd->add_option("RGB", o->view.rgb, "Colour PNG")->required();
   add_view_options(*cmd, o->view);
   cmd->add_option("--model", o->model, "Maturity model JSON from 'fruitmesh train-maturity'");
@@ -335,14 +335,13 @@ void register_grade(CLI::App& root) {
   cmd->add_option("--stages-out", o->stages_out,
                   "Folder for pictures of the stages: threshold, contour, hue, saturation, "
                   "intensity (PNG)");
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_grade(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 void register_train_maturity(CLI::App& root) {
-  auto o = std::make_shared<TrainOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "train-maturity", "Fit a maturity classifier on graded views and cross-validate it");
+  const auto [cmd, o] =
+      add_command(root, "train-maturity",
+                  "Fit a maturity classifier on graded views and cross-validate it", run_train);
   cmd->add_option("MANIFEST", o->manifest,
                   "CSV: file (colour PNG), maturity; optional depth, intrinsics, mask, label, "
                   "fruit_id (views of one fruit stay in one fold)")
@@ -352,8 +351,7 @@ void register_train_maturity(CLI::App& root) {
   cmd->add_option("--folds", o->folds, "Cross-validation folds")->capture_default_str();
   cmd->add_option("--threshold", o->threshold, "As grade's, for rows with neither depth nor mask")
       ->capture_default_str();
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_train(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

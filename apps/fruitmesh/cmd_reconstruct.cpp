@@ -3,7 +3,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <memory>
 #include <string>
 
 #include "cli_support.hpp"
@@ -73,19 +72,16 @@ void run_reconstruct(const ReconstructOptions& o) {
   j["completion_plane"] = result.completion_plane;
   j["support"] = result.on_table ? "table" : "none";
   j["out"] = o.out;
-  Json timings;
-  for (const auto& [stage, stage_ms] : result.timings_ms) timings[stage] = stage_ms;
-  timings["total"] = ms;
-  j["timings_ms"] = timings;
+  j["timings_ms"] = timings_json({}, result.timings_ms, {{"total", ms}});
   print_json(j);
 }
 
 }  // namespace
 
 void register_reconstruct(CLI::App& root) {
-  auto o = std::make_shared<ReconstructOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "reconstruct", "Closed fruit mesh from one view by one strategy (docs/strategies.md)");
+  const auto [cmd, o] = add_command(
+      root, "reconstruct", "Closed fruit mesh from one view by one strategy (docs/strategies.md)",
+      run_reconstruct);
   cmd->add_option("INPUT", o->input,
                   "Cloud (.ply .pcd .xyz) in the camera frame, or a 16-bit depth .png with its "
                   "intrinsics .json beside it")
@@ -93,22 +89,15 @@ void register_reconstruct(CLI::App& root) {
   cmd->add_option("--method", o->method,
                   "hull (default), alpha, wrap, poisson, afront or heightfield")
       ->check(CLI::IsMember({"hull", "alpha", "wrap", "poisson", "afront", "heightfield"}));
-  CLI::Option* complete =
-      cmd->add_option("--complete", o->complete,
-                      "mirror: paper 000's mirror completion first (default, except for "
-                      "heightfield); none: observed points")
-          ->check(CLI::IsMember({"mirror", "none"}));
+  cmd->add_option("--complete", o->complete,
+                  "mirror: paper 000's mirror completion first (default, except for "
+                  "heightfield); none: observed points")
+      ->check(CLI::IsMember({"mirror", "none"}))
+      ->each(mark_given(o->complete_given));
   cmd->add_option("--out", o->out, "Mesh to write (.ply .obj .off .stl; camera frame, metres)")
       ->required();
-  cmd->add_option(
-         "--support", o->support,
-         "What the fruit rests on: auto (a table when a plane is found, default), table, or none")
-      ->check(CLI::IsMember({"auto", "table", "none"}));
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o, complete] {
-    o->complete_given = complete->count() > 0;
-    run_reconstruct(*o);
-  });
+  add_support_option(*cmd, o->support);
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

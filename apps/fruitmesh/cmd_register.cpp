@@ -19,7 +19,6 @@
 namespace fruitmesh::cli {
 namespace {
 
-constexpr double kMm = 1e3;
 struct RegisterOptions {
   std::vector<std::string> templates;
   std::string scene;
@@ -80,13 +79,13 @@ void run_register(const RegisterOptions& o) {
                 total.elapsed_ms());
     for (const DetectedObject& d : result.objects) {
       const Mat4 T = T_out_camera * d.T_camera_model;
-      const Vec3 c = (T_out_camera * d.centre_camera.homogeneous()).head<3>() * kMm;
+      const Vec3 c = (T_out_camera * d.centre_camera.homogeneous()).head<3>() * kMmPerM;
       const Vec3 e = euler_xyz_deg(T.topLeftCorner<3, 3>());
       std::printf(
           "  #%d at (%.1f, %.1f, %.1f) mm, angles (%.1f, %.1f, %.1f) deg, fitness %.2f, rmse "
           "%.2f mm, visible %.0f%%, long-axis spin sigma %.1f deg, %zu alternative spins, on "
           "%s%s%s\n",
-          d.pick_order, c.x(), c.y(), c.z(), e.x(), e.y(), e.z(), d.fitness, d.rmse_m * kMm,
+          d.pick_order, c.x(), c.y(), c.z(), e.x(), e.y(), e.z(), d.fitness, d.rmse_m * kMmPerM,
           100.0 * d.visible_fraction, d.axis_sigma_deg, d.alternatives.size(),
           d.on_table ? "the table" : "another object", o.templates.size() > 1 ? ", " : "",
           o.templates.size() > 1 ? o.templates[d.template_index].c_str() : "");
@@ -104,14 +103,15 @@ void run_register(const RegisterOptions& o) {
     Json object;
     object["T_camera_model"] = matrix_json(d.T_camera_model);
     if (T_base_camera) object["T_base_model"] = matrix_json(T);
-    object["position_mm"] = vec_json((T_out_camera * d.centre_camera.homogeneous()).head<3>(), kMm);
+    object["position_mm"] =
+        vec_json((T_out_camera * d.centre_camera.homogeneous()).head<3>(), kMmPerM);
     object["euler_deg"] = vec_json(euler_xyz_deg(T.topLeftCorner<3, 3>()));
     object["fitness"] = d.fitness;
-    object["rmse_mm"] = d.rmse_m * kMm;
+    object["rmse_mm"] = d.rmse_m * kMmPerM;
     object["pick_order"] = d.pick_order;
     object["surface_centroid_mm"] =
-        vec_json((T_out_camera * d.surface_centroid_camera.homogeneous()).head<3>(), kMm);
-    object["height_mm"] = d.height_m * kMm;
+        vec_json((T_out_camera * d.surface_centroid_camera.homogeneous()).head<3>(), kMmPerM);
+    object["height_mm"] = d.height_m * kMmPerM;
     object["visible_fraction"] = d.visible_fraction;
     object["points"] = d.points;
     object["axis_ambiguity"] = {{"sigma_deg", d.axis_sigma_deg}, {"constraint", d.axis_constraint}};
@@ -126,7 +126,7 @@ void run_register(const RegisterOptions& o) {
     }
     object["alternatives"] = alternatives;
     object["support"] = d.on_table ? "table" : "other";
-    object["clearance_mm"] = d.clearance_m * kMm;
+    object["clearance_mm"] = d.clearance_m * kMmPerM;
     object["icp"] = {{"iterations", d.icp_iterations}, {"converged", d.converged}};
     object["cluster"] = d.cluster;
     object["template"] = o.templates[d.template_index];
@@ -150,23 +150,18 @@ void run_register(const RegisterOptions& o) {
   j["clusters"] = result.clusters;
   j["plane"] = {{"normal", vec_json(result.plane.plane.normal)},
                 {"d_m", result.plane.plane.d_m},
-                {"sigma_mm", result.plane.sigma_m * kMm}};
-  Json timings;
-  timings["load"] = load_ms;
-  timings["template"] = template_ms;
-  for (const auto& [stage, ms] : result.timings_ms) timings[stage] = ms;
-  timings["detect"] = detect_ms;
-  timings["total"] = total.elapsed_ms();
-  j["timings_ms"] = timings;
+                {"sigma_mm", result.plane.sigma_m * kMmPerM}};
+  j["timings_ms"] = timings_json({{"load", load_ms}, {"template", template_ms}}, result.timings_ms,
+                                 {{"detect", detect_ms}, {"total", total.elapsed_ms()}});
   print_json(j);
 }
 
 }  // namespace
 
 void register_register(CLI::App& root) {
-  auto o = std::make_shared<RegisterOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "register", "Poses of every instance of a template mesh in a pile, and the pick order");
+  const auto [cmd, o] = add_command(
+      root, "register", "Poses of every instance of a template mesh in a pile, and the pick order",
+      run_register);
   cmd->add_option("--template", o->templates,
                   "Template mesh (.ply .obj .off .stl), metres; give it several times for a pile "
                   "of mixed fruit (each object labelled with its template)")
@@ -179,8 +174,7 @@ void register_register(CLI::App& root) {
   cmd->add_option("--method", o->method,
                   "Pose hypotheses: ppf (point-pair voting, default), fpfh-ransac, fpfh-clique")
       ->check(CLI::IsMember({"ppf", "fpfh-ransac", "fpfh-clique"}));
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_register(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

@@ -3,7 +3,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <memory>
 #include <string>
 
 #include "cli_support.hpp"
@@ -49,14 +48,13 @@ void run_report(const ReportOptions& o) {
 }  // namespace
 
 void register_report(CLI::App& root) {
-  auto o = std::make_shared<ReportOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "report", "One self-contained HTML page of batch results, compare or register JSON");
+  const auto [cmd, o] = add_command(
+      root, "report", "One self-contained HTML page of batch results, compare or register JSON",
+      run_report);
   cmd->add_option("INPUT", o->input,
                   "batch's results CSV, or the JSON of compare --json or register --json")
       ->required();
   cmd->add_option("--out", o->out, "HTML file to write")->required();
-  cmd->callback([o] { run_report(*o); });
 }
 
 }  // namespace fruitmesh::cli

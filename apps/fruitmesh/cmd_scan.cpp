@@ -348,11 +348,11 @@ void run_scan(const ScanOptions& o) {
 }  // namespace
 
 void register_scan(CLI::App& root) {
-  auto o = std::make_shared<ScanOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "scan",
+  const auto [cmd, o] = add_command(
+      root, "scan",
       "Virtual RGB-D rig: render depth, RGB and clouds of fruit lying on a table (paper 000's "
-      "21-view protocol) or of piles, with ground-truth volume, mass and poses");
+      "21-view protocol) or of piles, with ground-truth volume, mass and poses",
+      run_scan);
   cmd->add_option("MESH", o->meshes,
                   "Closed fruit meshes (.ply .obj .off .stl; OBJ textures "
                   "are used for the RGB image)");
@@ -386,7 +386,7 @@ void register_scan(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--density", o->density,
                   "Fruit density, g/cm^3 (default 0.95; 1.0 for --synthetic pear)")
-      ->each([o](const std::string&) { o->density_given = true; });
+      ->each(mark_given(o->density_given));
   cmd->add_option("--synthetic", o->synthetic, "Generate fruit instead of reading meshes")
       ->check(CLI::IsMember({"strawberry", "pear"}));
   cmd->add_option("--count", o->count, "Number of synthetic fruits");
@@ -396,9 +396,9 @@ void register_scan(CLI::App& root) {
                   "Stretch each fruit along its own axes by seeded factors in [1 - S, 1 + S]: "
                   "new shapes from a few meshes (give one MESH several times)");
   cmd->add_option("--pile", o->pile, "Drop N copies of every fruit into one pile per scene")
-      ->each([o](const std::string&) { o->pile_given = true; });
+      ->each(mark_given(o->pile_given));
   cmd->add_option("--scenes", o->scenes, "Number of pile scenes (with --pile)")
-      ->each([o](const std::string&) { o->scenes_given = true; });
+      ->each(mark_given(o->scenes_given));
   cmd->add_option("--row-gap-mm", o->row_gap_mm,
                   "With --pile: lay the fruits in a row on the table, each with a seeded yaw, "
                   "this many millimetres apart (along the row) instead of dropping them");
@@ -427,7 +427,7 @@ void register_scan(CLI::App& root) {
                   "every pile is seen at t = 0 and t = --frame-interval-ms");
   cmd->add_option("--frame-interval-ms", o->frame_interval_ms,
                   "With --belt-mm-s: time between a pile's two frames, milliseconds")
-      ->each([o](const std::string&) { o->frame_interval_given = true; });
+      ->each(mark_given(o->frame_interval_given));
   cmd->add_option("--all-sides", o->all_sides,
                   "Instead of views: one cloud of N points over each fruit's whole surface, as a "
                   "turntable or photogrammetry fuses it (docs/rig.md)");
@@ -435,8 +435,7 @@ void register_scan(CLI::App& root) {
                   "--all-sides: Gaussian noise per axis, millimetres")
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Rendering threads")->capture_default_str();
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_scan(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli

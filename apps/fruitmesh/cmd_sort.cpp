@@ -24,7 +24,6 @@
 namespace fruitmesh::cli {
 namespace {
 
-constexpr double kMm = 1e3;
 /// A scene point belongs to a fruit when it lies this close to the posed template: a few
 /// times a depth camera's noise at grading distances, well under a fruit's size.
 constexpr double kOwnPointDistanceM = 3e-3;
@@ -214,8 +213,8 @@ void run_sort(const SortOptions& o) {
     const Vec3 position = (T_out_camera * d.centre_camera.homogeneous()).head<3>();
     Json pick;
     pick["pick_order"] = d.pick_order;
-    pick["position_mm"] = vec_json(position, kMm);
-    pick["position_at_pick_mm"] = vec_json(position + belt * latency_s, kMm);
+    pick["position_mm"] = vec_json(position, kMmPerM);
+    pick["position_at_pick_mm"] = vec_json(position + belt * latency_s, kMmPerM);
     pick["euler_deg"] = vec_json(euler_xyz_deg(T.topLeftCorner<3, 3>()));
     pick["template"] = o.templates[d.template_index];
     pick["volume_cm3"] =
@@ -225,7 +224,7 @@ void run_sort(const SortOptions& o) {
     Json colour = nullptr;
     if (pixels.size() >= kMinGradePixels) {
       const double mm_per_px =
-          d.centre_camera.z() * kMm / std::sqrt(frame.intrinsics.fx * frame.intrinsics.fy);
+          d.centre_camera.z() * kMmPerM / std::sqrt(frame.intrinsics.fx * frame.intrinsics.fy);
       const FruitGrade g =
           grade_fruit(rgb, silhouette_from_pixels(rgb.width, rgb.height, pixels), -1, std::nullopt,
                       mm_per_px, model ? model->frequency : FrequencyParams{});
@@ -253,8 +252,9 @@ void run_sort(const SortOptions& o) {
   if (!o.json) {
     std::printf(
         "%s: %zu fruit (%s frame), belt (%.1f, %.1f, %.1f) mm/s %s, latency %.0f ms, %.1f ms\n",
-        o.scenes.back().c_str(), picks.size(), T_base_camera ? "base" : "camera", belt.x() * kMm,
-        belt.y() * kMm, belt.z() * kMm, belt_source.c_str(), o.latency_ms, total.elapsed_ms());
+        o.scenes.back().c_str(), picks.size(), T_base_camera ? "base" : "camera",
+        belt.x() * kMmPerM, belt.y() * kMmPerM, belt.z() * kMmPerM, belt_source.c_str(),
+        o.latency_ms, total.elapsed_ms());
     for (const Json& p : picks) {
       const auto at = p["position_at_pick_mm"];
       std::printf("  #%d %s: pick at (%.1f, %.1f, %.1f) mm, bin %s\n", p["pick_order"].get<int>(),
@@ -266,7 +266,7 @@ void run_sort(const SortOptions& o) {
   }
   Json j;
   j["frame"] = T_base_camera ? "base" : "camera";
-  j["belt_mm_s"] = vec_json(belt, kMm);
+  j["belt_mm_s"] = vec_json(belt, kMmPerM);
   j["belt_source"] = belt_source;
   j["latency_ms"] = o.latency_ms;
   j["picks"] = std::move(picks);
@@ -279,9 +279,9 @@ void run_sort(const SortOptions& o) {
 }  // namespace
 
 void register_sort(CLI::App& root) {
-  auto o = std::make_shared<SortOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "sort", "Register, grade and list every fruit of a frame for a sorting robot (paper 001)");
+  const auto [cmd, o] = add_command(
+      root, "sort",
+      "Register, grade and list every fruit of a frame for a sorting robot (paper 001)", run_sort);
   cmd->add_option("--template", o->templates, "Template mesh; give several for mixed fruit")
       ->required();
   cmd->add_option(
@@ -299,8 +299,7 @@ void register_sort(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--frame-interval-ms", o->interval_ms, "Time between two --scene frames");
   cmd->add_option("--count", o->count, "Fruit expected (0 = as many as are found)");
-  cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
-  cmd->callback([o] { run_sort(*o); });
+  add_json_flag(*cmd, o->json);
 }
 
 }  // namespace fruitmesh::cli
