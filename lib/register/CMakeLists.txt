@@ -1,3 +1,4 @@
 fruitmesh_add_module(register
-  SOURCES src/features.cpp src/registration.cpp src/ppf.cpp src/pile.cpp src/spin.cpp
+  SOURCES src/features.cpp src/registration.cpp src/ppf.cpp src/template.cpp src/pile.cpp
+    src/spin.cpp src/pick_order.cpp
   PUBLIC fruitmesh::core fruitmesh::segment)

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <utility>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
@@ -127,6 +129,35 @@ TEST(SignedVolume, MatchesBoxAndBruteForceFarFromTheOrigin) {
   for (Vec3& v : box.vertices) v += Vec3(1024, -1024, 1024);
   EXPECT_NEAR(signed_volume_m3(box), kVolume, kVolume * 1e-12);
   EXPECT_THROW(signed_volume_m3(Mesh{}), Error);
+}
+
+TEST(SolidCentroid, OfABoxAndAnEllipsoidAnywhereAndNoneWhenOpen) {
+  // A box's centroid is its centre; about the first vertex the terms stay small, so a box a
+  // kilometre away keeps it to about 1e-12 of its side.
+  constexpr double kSide = 1.0 / 128;
+  Mesh box = make_box(kSide, 2 * kSide, 3 * kSide);
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& v : box.vertices) centre += v / static_cast<double>(box.vertices.size());
+  for (const Vec3& shift : {Vec3::Zero().eval(), Vec3(1024, -1024, 1024)}) {
+    Mesh moved = box;
+    for (Vec3& v : moved.vertices) v += shift;
+    const std::optional<Vec3> c = solid_centroid(moved);
+    ASSERT_TRUE(c.has_value());
+    EXPECT_LT((*c - (centre + shift)).norm(), 1e-12 * 1024) << shift.transpose();
+  }
+  // A symmetric closed surface: its centroid is its centre, whatever the tessellation.
+  Mesh ellipsoid = make_ellipsoid(0.03, 0.02, 0.01, 3);
+  for (Vec3& v : ellipsoid.vertices) v += Vec3(0.1, 0.2, 0.3);
+  EXPECT_LT((*solid_centroid(ellipsoid) - Vec3(0.1, 0.2, 0.3)).norm(), 1e-12);
+  // Inward, flat or empty: no solid to have a centroid.
+  Mesh inward = box;
+  for (Triangle& t : inward.faces) std::swap(t[1], t[2]);
+  EXPECT_FALSE(solid_centroid(inward).has_value());
+  Mesh flat;
+  flat.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)};
+  flat.faces = {{0, 1, 2}, {1, 3, 2}};
+  EXPECT_FALSE(solid_centroid(flat).has_value());
+  EXPECT_FALSE(solid_centroid(Mesh{}).has_value());
 }
 
 }  // namespace

@@ -175,13 +175,24 @@ double signed_volume_m3(const Mesh& mesh) {
   // The determinants' compensated sum, divided by 6 once at the end: exact to about one
   // rounding of the total when the determinants are exact (integer input).
   CompensatedSum sum;
-  for (const Triangle& t : mesh.faces) {
-    const Vec3 a = mesh.vertices[t[0]] - origin;
-    const Vec3 b = mesh.vertices[t[1]] - origin;
-    const Vec3 c = mesh.vertices[t[2]] - origin;
+  for_each_face_about(mesh, origin, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     sum.add(a.dot(b.cross(c)));
-  }
+  });
   return sum.value() / 6.0;
+}
+
+std::optional<Vec3> solid_centroid(const Mesh& mesh) {
+  if (mesh.faces.empty()) return std::nullopt;
+  const Vec3& o = mesh.vertices[mesh.faces.front()[0]];
+  Vec3 moment = Vec3::Zero();
+  double volume6 = 0.0;
+  for_each_face_about(mesh, o, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const double v6 = a.dot(b.cross(c));
+    volume6 += v6;
+    moment += v6 * (a + b + c) / 4.0;
+  });
+  if (!(volume6 > 0.0)) return std::nullopt;
+  return o + moment / volume6;
 }
 
 }  // namespace fruitmesh

@@ -1,145 +1,39 @@
 #include "fruitmesh/register/pile.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iterator>
 #include <limits>
 #include <memory>
-#include <numbers>
-#include <random>
 #include <string>
-#include <unordered_map>
-#include <unordered_set>
 
 #include "depth_grid.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/normals.hpp"
-#include "fruitmesh/core/rest.hpp"
+#include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/segment/clusters.hpp"
 #include "fruitmesh/segment/segment.hpp"
+#include "pick_order.hpp"
 #include "spin.hpp"
+#include "voxels.hpp"
 
 namespace fruitmesh {
 namespace {
 
+using detail::assign_pick_order;
 using detail::DepthGrid;
+using detail::occupied_voxels;
+using detail::voxelize;
+using detail::Voxelized;
 
-class Clock {
- public:
-  double ms() const {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
-        .count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
-
-// Two rests whose down directions are closer than this are one (core/rest.hpp's default merge).
-constexpr double kSameRestRad = 0.02;
-
-// Integer voxel key of a point (21 bits per axis around the origin, enough for +-1 km at 1 mm).
-std::int64_t voxel_key(const Vec3& p, double voxel) {
-  constexpr std::int64_t kOffset = 1 << 20;
-  const auto cell = [&](double x) {
-    return static_cast<std::int64_t>(std::floor(x / voxel)) + kOffset;
-  };
-  return (cell(p.x()) << 42) | (cell(p.y()) << 21) | cell(p.z());
-}
-
-// Points (and normals, when given) averaged per voxel, in order of first appearance.
-struct Voxelized {
-  std::vector<Vec3> points;
-  std::vector<Vec3> normals;
-};
-
-Voxelized voxelize(const std::vector<Vec3>& points, const std::vector<Vec3>* normals,
-                   double voxel) {
-  std::unordered_map<std::int64_t, std::size_t> slot;
-  slot.reserve(points.size());
-  Voxelized out;
-  std::vector<double> count;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const auto [it, fresh] = slot.try_emplace(voxel_key(points[i], voxel), out.points.size());
-    if (fresh) {
-      out.points.push_back(Vec3::Zero());
-      if (normals) out.normals.push_back(Vec3::Zero());
-      count.push_back(0.0);
-    }
-    out.points[it->second] += points[i];
-    if (normals) out.normals[it->second] += (*normals)[i];
-    count[it->second] += 1.0;
-  }
-  for (std::size_t v = 0; v < out.points.size(); ++v) {
-    out.points[v] /= count[v];
-    if (normals && out.normals[v].norm() > 0.0) out.normals[v].normalize();
-  }
-  return out;
-}
-
-std::size_t occupied_voxels(const std::vector<Vec3>& points, double voxel) {
-  std::unordered_set<std::int64_t> keys;
-  keys.reserve(points.size());
-  for (const Vec3& p : points) keys.insert(voxel_key(p, voxel));
-  return keys.size();
-}
-
-// Area-uniform surface samples, about one per spacing^2, with the face normals.
-void sample_surface(const Mesh& mesh, double spacing, std::uint64_t seed, std::vector<Vec3>& points,
-                    std::vector<Vec3>& normals, double& area) {
-  std::vector<double> cumulative(mesh.faces.size(), 0.0);
-  area = 0.0;
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const Triangle& t = mesh.faces[f];
-    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]])
-                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]])
-                      .norm();
-    cumulative[f] = area;
-  }
-  if (!(area > 0.0)) throw Error("template mesh has no area");
-  const auto count = static_cast<std::size_t>(std::ceil(area / (spacing * spacing)));
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  points.reserve(count);
-  normals.reserve(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const double r = uniform(rng) * area;
-    const std::size_t f = static_cast<std::size_t>(
-        std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
-    const Triangle& t = mesh.faces[std::min(f, mesh.faces.size() - 1)];
-    const Vec3& a = mesh.vertices[t[0]];
-    const Vec3& b = mesh.vertices[t[1]];
-    const Vec3& c = mesh.vertices[t[2]];
-    double u = uniform(rng), v = uniform(rng);
-    if (u + v > 1.0) {
-      u = 1.0 - u;
-      v = 1.0 - v;
-    }
-    const Vec3 n = (b - a).cross(c - a);
-    if (n.norm() == 0.0) continue;  // degenerate face: no direction to give
-    points.push_back(a + u * (b - a) + v * (c - a));
-    normals.push_back(n.normalized());
-  }
-}
-
-// Solid centroid by the divergence theorem; the surface centroid when the mesh encloses none.
-Vec3 mesh_centroid(const Mesh& mesh, const std::vector<Vec3>& samples) {
-  double volume = 0.0;
-  Vec3 moment = Vec3::Zero();
-  for (const Triangle& t : mesh.faces) {
-    const Vec3& a = mesh.vertices[t[0]];
-    const Vec3& b = mesh.vertices[t[1]];
-    const Vec3& c = mesh.vertices[t[2]];
-    const double v = a.dot(b.cross(c)) / 6.0;
-    volume += v;
-    moment += v * (a + b + c) / 4.0;
-  }
-  if (volume > 0.0) return moment / volume;
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& p : samples) mean += p;
-  return mean / static_cast<double>(samples.size());
+// The median camera depth of the points (0 for none): the scale of angular grid cells.
+double median_depth(const std::vector<Vec3>& points) {
+  if (points.empty()) return 0.0;
+  std::vector<double> z;
+  z.reserve(points.size());
+  for (const Vec3& q : points) z.push_back(q.z());
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+  return z[z.size() / 2];
 }
 
 // Descriptors of a scene point set: voxel-averaged, normals toward the camera, FPFH.
@@ -314,11 +208,11 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   const DetectParams& p = ctx.params;
   Candidate best;
   const bool voting = p.method == DetectMethod::kPointPairVoting;
-  Clock features_clock;
+  Stopwatch features_clock;
   const SceneFeatures sf = scene_features(points, model, !voting);
-  times.features += features_clock.ms();
+  times.features += features_clock.elapsed_ms();
   if (sf.normals.empty()) return best;
-  Clock hypotheses_clock;
+  Stopwatch hypotheses_clock;
   // Hypotheses as T_model_scene, the direction ICP runs in (scene points onto the template).
   std::vector<Mat4> hypotheses;
   if (voting) {
@@ -332,8 +226,8 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
       hypotheses.push_back(h.T_target_source);
     }
   }
-  times.hypotheses += hypotheses_clock.ms();
-  Clock verify_clock;
+  times.hypotheses += hypotheses_clock.elapsed_ms();
+  Stopwatch verify_clock;
   // Verification: a few ICP steps on the scene points near each hypothesis; a pose that puts
   // the template where the camera saw through is dropped, the rest scored by points explained.
   const double reach = model.radius_m() + ctx.icp_fine.max_distance_m;
@@ -354,8 +248,8 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
   }
   std::stable_sort(verified.begin(), verified.end(),
                    [](const auto& x, const auto& y) { return x.first > y.first; });
-  times.verify += verify_clock.ms();
-  Clock refine_clock;
+  times.verify += verify_clock.elapsed_ms();
+  Stopwatch refine_clock;
   // Refinement, best verified first: full ICP on the nearby scene points only (so neighbours
   // do not pull) until refine_candidates distinct plausible poses have competed; the winner is
   // the one explaining most points within the tight score distance.
@@ -391,7 +285,7 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
     }
   }
   if (best_fine == 0) {
-    times.refine += refine_clock.ms();
+    times.refine += refine_clock.elapsed_ms();
     return best;
   }
   // The winner polished on the dense samples, whose normals are the true surface's.
@@ -400,7 +294,7 @@ Candidate find_one(const std::vector<Vec3>& points, const KdTree& points_tree,
     polish.max_iterations = p.polish_iterations;
     fine = icp(near_sample, model.dense(), model.dense_normals(), fine.T_target_source, polish);
   }
-  times.refine += refine_clock.ms();
+  times.refine += refine_clock.elapsed_ms();
   const std::vector<Vec3> all_near = gather(points, near, near.size());
   for (std::size_t k :
        explained_points(all_near, model.dense(), fine.T_target_source, ctx.explain_distance)) {
@@ -471,108 +365,7 @@ void joint_refinement(std::vector<Found>& objects, const std::vector<Vec3>& abov
   }
 }
 
-// The median camera depth of the points (0 for none): the scale of angular grid cells.
-double median_depth(const std::vector<Vec3>& points) {
-  if (points.empty()) return 0.0;
-  std::vector<double> z;
-  z.reserve(points.size());
-  for (const Vec3& q : points) z.push_back(q.z());
-  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
-  return z[z.size() / 2];
-}
-
-void assign_pick_order(std::vector<DetectedObject>& objects, double tie_m) {
-  std::stable_sort(objects.begin(), objects.end(),
-                   [](const auto& a, const auto& b) { return a.height_m > b.height_m; });
-  // Layers: runs whose heights stay within tie_m of the run's highest member.
-  std::vector<DetectedObject> ordered;
-  for (std::size_t begin = 0; begin < objects.size();) {
-    std::size_t end = begin + 1;
-    while (end < objects.size() && objects[begin].height_m - objects[end].height_m <= tie_m) {
-      ++end;
-    }
-    std::stable_sort(
-        objects.begin() + static_cast<std::ptrdiff_t>(begin),
-        objects.begin() + static_cast<std::ptrdiff_t>(end),
-        [](const auto& a, const auto& b) { return a.visible_fraction > b.visible_fraction; });
-    begin = end;
-  }
-  for (std::size_t i = 0; i < objects.size(); ++i) objects[i].pick_order = static_cast<int>(i) + 1;
-}
-
 }  // namespace
-
-PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
-    : params_(params), dense_({}), coarse_({}) {
-  if (mesh.faces.empty()) throw Error("template mesh has no faces");
-  for (const Triangle& t : mesh.faces) {
-    for (std::uint32_t i : t) {
-      if (i >= mesh.vertices.size()) throw Error("template mesh: face index out of range");
-    }
-  }
-  for (const Vec3& v : mesh.vertices) {
-    if (!v.allFinite()) throw Error("template mesh has a NaN or infinite vertex");
-  }
-  Vec3 lo = mesh.vertices.front(), hi = lo;
-  for (const Vec3& v : mesh.vertices) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  diameter_m_ = (hi - lo).norm();
-  if (!(diameter_m_ > 0.0) || !std::isfinite(diameter_m_)) {
-    throw Error("template mesh has no extent");
-  }
-  dense_spacing_m_ = params.dense_spacing_factor * diameter_m_;
-  feature_spacing_m_ = params.feature_spacing_factor * diameter_m_;
-  std::vector<Vec3> points, normals;
-  sample_surface(mesh, dense_spacing_m_, params.seed, points, normals, area_m2_);
-  centroid_ = mesh_centroid(mesh, points);
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& p : points) mean += p;
-  mean /= static_cast<double>(points.size());
-  Mat3 cov = Mat3::Zero();
-  for (const Vec3& p : points) cov += (p - mean) * (p - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
-  axes_.col(0) = eig.eigenvectors().col(2);
-  axes_.col(1) = eig.eigenvectors().col(1);
-  axes_.col(2) = axes_.col(0).cross(axes_.col(1));
-  Vec3 lo_axes = Vec3::Constant(std::numeric_limits<double>::infinity());
-  Vec3 hi_axes = -lo_axes;
-  for (const Vec3& q : points) {
-    const Vec3 c = axes_.transpose() * (q - mean);
-    lo_axes = lo_axes.cwiseMin(c);
-    hi_axes = hi_axes.cwiseMax(c);
-  }
-  extents_m_ = hi_axes - lo_axes;
-  for (const Vec3& q : points) radius_m_ = std::max(radius_m_, (q - centroid_).norm());
-  const Voxelized features = voxelize(points, &normals, feature_spacing_m_);
-  feature_normals_ = features.normals;
-  coarse_ = KdTree(features.points);
-  pair_spacing_m_ = params.pair_spacing_factor * diameter_m_;
-  const Voxelized pair_points = voxelize(features.points, &features.normals, pair_spacing_m_);
-  PpfParams pp;
-  pp.distance_step_m = pair_spacing_m_;
-  pp.cluster_distance_m = pair_spacing_m_;
-  ppf_ = std::make_unique<PpfModel>(pair_points.points, pair_points.normals, pp);
-  // Rests sought on the feature points (few, so the descents are cheap), each then rolled to
-  // its exact rest on the mesh's vertices, whose support function is the mesh's own.
-  for (const Vec3& coarse :
-       fruitmesh::rest_directions(features.points, centroid_, params.rest_starts, kSameRestRad)) {
-    const Vec3 d = roll_to_rest(mesh.vertices, centroid_, coarse);
-    if (std::none_of(rest_directions_.begin(), rest_directions_.end(),
-                     [&](const Vec3& e) { return e.dot(d) > std::cos(kSameRestRad); })) {
-      rest_directions_.push_back(d);
-      rest_heights_m_.push_back(rest_height(mesh.vertices, centroid_, d));
-    }
-  }
-  dense_ = KdTree(std::move(points));
-  dense_normals_ = std::move(normals);
-  if (params.fpfh) {
-    FeatureParams fp;
-    fp.radius_m = params.fpfh_radius_factor * feature_spacing_m_;
-    features_ = compute_fpfh(coarse_, features.normals, fp);
-  }
-}
 
 DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
                             const DetectParams& p) {
@@ -597,7 +390,7 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   icp_fine.rotation_tolerance_rad = 1e-4;
   icp_fine.max_iterations = p.refine_iterations;
 
-  Clock plane_clock;
+  Stopwatch plane_clock;
   PointCloud sample;
   const std::size_t stride = std::max<std::size_t>(1, scene.size() / p.plane_points);
   for (std::size_t i = 0; i < scene.size(); i += stride) sample.points.push_back(scene.points[i]);
@@ -607,9 +400,9 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   for (const Vec3& q : scene.points) {
     if (out.plane.plane.signed_distance_m(q) > margin) raised.push_back(q);
   }
-  out.timings_ms.emplace_back("plane", plane_clock.ms());
+  out.timings_ms.emplace_back("plane", plane_clock.elapsed_ms());
 
-  Clock voxel_clock;
+  Stopwatch voxel_clock;
   PointCloud above;
   above.points = voxelize(raised, nullptr, voxel).points;
   if (p.remove_outliers && above.size() > p.outliers.k) {
@@ -620,14 +413,14 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   cp.tolerance_m = p.cluster_factor * fv;
   const ClusterResult clusters = euclidean_clusters(above, cp);
   out.clusters = clusters.clusters.size();
-  out.timings_ms.emplace_back("voxel_clusters", voxel_clock.ms());
+  out.timings_ms.emplace_back("voxel_clusters", voxel_clock.elapsed_ms());
 
   // A fully visible template seen from above shows about half its surface.
   const double full_voxels = 0.5 * model.area_m2() / (voxel * voxel);
   const double floor_fraction = p.count == 0 ? p.min_fraction_auto : p.min_fraction_count;
   const auto min_points = static_cast<std::size_t>(floor_fraction * full_voxels);
 
-  Clock match_clock;
+  Stopwatch match_clock;
   const double median_z = median_depth(above.points);
   const DepthGrid grid(scene.points, voxel / std::max(median_z, voxel));
   MatchTimes times;
@@ -676,11 +469,11 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   out.timings_ms.emplace_back("hypotheses", times.hypotheses);
   out.timings_ms.emplace_back("verify", times.verify);
   out.timings_ms.emplace_back("refine", times.refine);
-  out.timings_ms.emplace_back("search", match_clock.ms());
-  Clock joint_clock;
+  out.timings_ms.emplace_back("search", match_clock.elapsed_ms());
+  Stopwatch joint_clock;
   joint_refinement(found, above.points, model, context);
-  out.timings_ms.emplace_back("joint", joint_clock.ms());
-  Clock spin_clock;
+  out.timings_ms.emplace_back("joint", joint_clock.elapsed_ms());
+  Stopwatch spin_clock;
   const DepthGrid wide_grid = grid.widened();
   detail::SpinContext spin{model, wide_grid, out.plane.plane, p, icp_fine};
   spin.support_distance = p.support_factor * fv;
@@ -707,7 +500,7 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
     f.object.axis_constraint = axis_constraint(f.object, f.explained, model, explain);
     out.objects.push_back(f.object);
   }
-  out.timings_ms.emplace_back("spin", spin_clock.ms());
+  out.timings_ms.emplace_back("spin", spin_clock.elapsed_ms());
   assign_pick_order(out.objects, p.height_tie_factor * model.extents_m()[2]);
   return out;
 }
@@ -819,20 +612,6 @@ DetectResult detect_mixed(const std::vector<const PoseTemplate*>& models, const 
   }
   assign_pick_order(out.objects, tie_m);
   return out;
-}
-
-Vec3 euler_xyz_deg(const Mat3& R) {
-  const double to_deg = 180.0 / std::numbers::pi;
-  const double psi = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  double beta = 0.0, omega = 0.0;
-  if (std::fabs(R(2, 0)) < 1.0 - 1e-12) {
-    beta = std::atan2(R(2, 1), R(2, 2));
-    omega = std::atan2(R(1, 0), R(0, 0));
-  } else {  // gimbal lock: only beta - omega (or + omega) is defined; put it all in omega
-    omega = std::atan2(-R(0, 1), R(1, 1));
-  }
-  const auto wrap = [&](double a) { return a * to_deg <= -180.0 ? 180.0 : a * to_deg; };
-  return Vec3(wrap(beta), psi * to_deg, wrap(omega));
 }
 
 }  // namespace fruitmesh

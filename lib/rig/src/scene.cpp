@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_topology.hpp"
@@ -35,37 +36,29 @@ MassProperties mass_properties(const Mesh& mesh) {
   if (!(out.volume_m3 > 0.0)) {
     throw Error("rig: the mesh encloses no positive volume (inward-facing or degenerate)");
   }
-  // Centroid: signed tetrahedra from the first vertex, each weighing its volume at its centroid.
+  const std::optional<Vec3> centroid = solid_centroid(mesh);
+  if (!centroid) throw Error("rig: the mesh's tetrahedra enclose no positive volume");
+  out.centroid = *centroid;
   const Vec3& o = mesh.vertices[mesh.faces.front()[0]];
-  Vec3 moment = Vec3::Zero();
-  double volume6 = 0.0;
   Vec3 area_mean = Vec3::Zero();
   double area_sum = 0.0;
-  for (const Triangle& f : mesh.faces) {
-    const Vec3 a = mesh.vertices[f[0]] - o, b = mesh.vertices[f[1]] - o,
-               c = mesh.vertices[f[2]] - o;
-    const double v6 = a.dot(b.cross(c));
-    volume6 += v6;
-    moment += v6 * (a + b + c) / 4.0;
+  for_each_face_about(mesh, o, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     const double area = 0.5 * (b - a).cross(c - a).norm();
     area_sum += area;
     area_mean += area * (a + b + c) / 3.0;
-  }
-  out.centroid = o + moment / volume6;
+  });
   if (!(area_sum > 0.0)) throw Error("rig: the mesh has no surface area");
   area_mean /= area_sum;
   // Long axis: first principal axis of the surface, each triangle weighing its area (vertex
   // counts would favour densely meshed regions).
   Mat3 covariance = Mat3::Zero();
-  for (const Triangle& f : mesh.faces) {
-    const Vec3 a = mesh.vertices[f[0]] - o, b = mesh.vertices[f[1]] - o,
-               c = mesh.vertices[f[2]] - o;
+  for_each_face_about(mesh, o, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     const double area = 0.5 * (b - a).cross(c - a).norm();
     for (const Vec3& p : {a, b, c}) {
       const Vec3 d = p - area_mean;
       covariance += (area / 3.0) * d * d.transpose();
     }
-  }
+  });
   const Eigen::SelfAdjointEigenSolver<Mat3> eigen(covariance);
   out.long_axis = eigen.eigenvectors().col(2).normalized();
   return out;

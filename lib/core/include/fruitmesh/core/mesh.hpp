@@ -32,4 +32,13 @@ inline Mesh transform_mesh(Mesh mesh, const Mat4& T) {
   return mesh;
 }
 
+/// Calls f(a, b, c) with each face's corners relative to `origin` (the first vertex keeps the
+/// differences, and the products of the volume and moment sums, small far from the origin).
+template <typename F>
+void for_each_face_about(const Mesh& mesh, const Vec3& origin, F&& f) {
+  for (const Triangle& t : mesh.faces) {
+    f(mesh.vertices[t[0]] - origin, mesh.vertices[t[1]] - origin, mesh.vertices[t[2]] - origin);
+  }
+}
+
 }  // namespace fruitmesh

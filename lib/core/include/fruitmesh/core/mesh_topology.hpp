@@ -46,4 +46,9 @@ WeldResult weld_coincident_vertices(const Mesh& mesh);
 /// divided by 6 once. Meaningful for closed meshes only. Error for a mesh with no faces.
 double signed_volume_m3(const Mesh& mesh);
 
+/// Centroid of the solid a closed, outward mesh bounds (uniform density): the signed
+/// tetrahedra from the first vertex, each weighing its volume at its own centroid. Empty when
+/// the mesh has no faces or its tetrahedra sum to no positive volume (open, inward or flat).
+std::optional<Vec3> solid_centroid(const Mesh& mesh);
+
 }  // namespace fruitmesh
