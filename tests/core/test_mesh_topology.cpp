@@ -1,6 +1,7 @@
 // Topology against shapes whose answer is known by construction: a closed box and sphere
 // (genus 0), a torus (genus 1), an open box, a flipped face, two components, a non-manifold
-// edge and a bow-tie vertex; welding; the compensated volume against brute force.
+// edge, a bow-tie vertex and a degenerate face on an otherwise unused vertex; welding; the
+// compensated volume against brute force.
 
 #include <gtest/gtest.h>
 
@@ -103,6 +104,18 @@ TEST(Topology, OpenFlippedSplitAndNonManifoldMeshes) {
   t = analyze_topology(bowtie);
   EXPECT_EQ(t.non_manifold_vertices, 1u);
   EXPECT_EQ(t.components, 1u);
+}
+
+// A degenerate face joins vertex 3, which no other face uses, to the triangle: the union-find
+// root of the one component can land on that unreferenced vertex, and it is still one component.
+TEST(Topology, ADegenerateFaceOnAnUnusedVertexLeavesOneComponent) {
+  Mesh mesh;
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(5, 5, 5)};
+  mesh.faces = {{0, 1, 2}, {2, 2, 3}};
+  const MeshTopology t = analyze_topology(mesh);
+  EXPECT_EQ(t.components, 1u);
+  EXPECT_EQ(t.degenerate_faces, 1u);
+  EXPECT_EQ(t.unreferenced_vertices, 1u);
 }
 
 TEST(Weld, MergesOnlyBitIdenticalPositions) {

@@ -116,11 +116,18 @@ MeshTopology analyze_topology(const Mesh& mesh) {
     components.unite(t[0], t[1]);
     components.unite(t[1], t[2]);
   }
+  // A component is counted at its root, once, whichever vertex the root is: a degenerate face
+  // can make the root a vertex that no other face uses, which is not itself referenced.
+  std::vector<bool> counted(mesh.num_vertices(), false);
   std::size_t used_vertices = 0;
   for (std::uint32_t v = 0; v < mesh.num_vertices(); ++v) {
     if (!referenced[v]) continue;
     ++used_vertices;
-    topo.components += components.find(v) == v;
+    const std::size_t root = components.find(v);
+    if (!counted[root]) {
+      counted[root] = true;
+      ++topo.components;
+    }
   }
   // A vertex used only by degenerate faces counts as unreferenced here.
   topo.unreferenced_vertices = mesh.num_vertices() - used_vertices;
