@@ -103,6 +103,31 @@ TEST(ObjReader, ReadsCornerVariantsNegativeIndicesAndTriangulatesPolygons) {
   EXPECT_EQ(loaded.mesh.faces[2], (Triangle{4, 1, 0}));
 }
 
+// The OBJ specification lets a backslash at the end of a line continue the statement on the
+// next line; Rhino's exporter writes long faces that way, with CRLF line ends.
+TEST(ObjReader, JoinsALineEndingInABackslashWithTheNext) {
+  const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 \\\n3\n";
+  LoadedMesh loaded = parse_mesh(triangle, MeshFormat::kObj, "continued.obj");
+  ASSERT_EQ(loaded.mesh.num_faces(), 1u);
+  EXPECT_EQ(loaded.mesh.faces[0], (Triangle{0, 1, 2}));
+
+  // A square over three lines with CRLF, the corners with texture and normal indices, and a
+  // backslash on the last line of the file, which continues into nothing.
+  const std::string square =
+      "v 0 0 0\r\nv 1 0 0\r\nv 1 1 0\r\nv 0 1 0\r\nvn 0 0 1\r\n"
+      "f 1//1 2//1 \\\r\n3//1 \\\r\n4//1\r\nf 1 3 4 \\";
+  loaded = parse_mesh(square, MeshFormat::kObj, "continued.obj");
+  ASSERT_EQ(loaded.mesh.num_faces(), 3u);
+  EXPECT_EQ(loaded.polygons_triangulated, 1u);
+  EXPECT_EQ(loaded.mesh.faces[0], (Triangle{0, 1, 2}));
+  EXPECT_EQ(loaded.mesh.faces[1], (Triangle{0, 2, 3}));
+  EXPECT_EQ(loaded.mesh.faces[2], (Triangle{0, 2, 3}));
+
+  // A backslash anywhere else is no continuation, and still no face corner.
+  EXPECT_THROW(parse_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 \\ 2 3\n", MeshFormat::kObj, "b.obj"),
+               Error);
+}
+
 TEST(OffReader, ReadsCountsOnTheMagicLineCommentsAndPolygons) {
   const std::string file = "OFF 4 1 0\n# a square\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3 255 0 0\n";
   const LoadedMesh loaded = parse_mesh(file, MeshFormat::kOff, "a.off");

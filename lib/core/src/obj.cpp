@@ -1,6 +1,8 @@
 // Wavefront OBJ: `v x y z [w]` vertices and `f` faces whose corners are `i`, `i/t`, `i//n` or
 // `i/t/n` (1-based, negative counts back from the last vertex). Texture coordinates, normals,
-// groups, materials and smoothing groups are read past; polygons are returned whole.
+// groups, materials and smoothing groups are read past; polygons are returned whole. A line
+// ending in a backslash goes on in the next one (the specification's line continuation, which
+// exporters such as Rhino's use for long faces).
 
 #include <string>
 #include <vector>
@@ -15,8 +17,21 @@ PolygonMesh parse_obj(std::string_view bytes, const std::string& name) {
   TextCursor text(bytes, name);
   PolygonMesh mesh;
   std::vector<std::uint32_t> corners;
+  std::string joined;  // a statement continued over several lines
   while (!text.at_end()) {
     std::string_view line = text.next_line();
+    if (line.ends_with('\\')) {
+      // The backslash stands for the line break: the parts are joined with a space. At the end
+      // of the file the statement goes on into nothing.
+      joined.clear();
+      while (line.ends_with('\\')) {
+        joined.append(line.substr(0, line.size() - 1));
+        joined += ' ';
+        line = text.next_line();
+      }
+      joined.append(line);
+      line = joined;
+    }
     if (const std::size_t hash = line.find('#'); hash != std::string_view::npos) {
       line = line.substr(0, hash);
     }
