@@ -48,6 +48,27 @@ TEST(SelfIntersects, OverlappingBoxesDoAndSeparateOnesDoNot) {
   EXPECT_THROW(self_intersects(Mesh{}), Error);
 }
 
+// Faces are compared by the positions of their corners: a face whose corners repeat a position
+// bounds nothing and is left out, even when another face collapses onto the same point or
+// segment; a face on three distinct points in a line has zero area and counts as crossing.
+TEST(SelfIntersects, FacesCollapsedByPositionAreLeftOutAndAFlatFaceCrosses) {
+  Mesh collapsed;  // one triangle, and two faces whose three corners are all at (2, 2, 2)
+  collapsed.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0),
+                        Vec3(2, 2, 2), Vec3(2, 2, 2), Vec3(2, 2, 2)};
+  collapsed.faces = {{0, 1, 2}, {3, 4, 5}, {3, 5, 4}};
+  EXPECT_FALSE(self_intersects(collapsed));
+  // Two faces with two corners at one position, the third at another: both collapse to one
+  // segment.
+  collapsed.vertices.push_back(Vec3(3, 3, 3));
+  collapsed.faces = {{0, 1, 2}, {3, 4, 6}, {4, 3, 6}};
+  EXPECT_FALSE(self_intersects(collapsed));
+
+  Mesh flat;
+  flat.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(2, 0, 0)};
+  flat.faces = {{0, 1, 2}, {0, 3, 1}};
+  EXPECT_TRUE(self_intersects(flat));
+}
+
 TEST(RepairMesh, WeldsFlipsFillsAndDropsEachCounted) {
   const Mesh sphere = make_icosphere(0.03, 3);
   const double volume = exact_volume_m3(sphere);

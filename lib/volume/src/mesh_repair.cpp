@@ -8,7 +8,6 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
-#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
@@ -16,8 +15,10 @@
 #include <algorithm>
 #include <array>
 #include <iterator>
+#include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "face_cleanup.hpp"
@@ -135,6 +136,48 @@ bool faces_cross(const std::array<Point, 3>& a, const std::array<Point, 3>& b) {
          CGAL::coplanar_orientation(p, q, r, s) == CGAL::POSITIVE;
 }
 
+/// The pairs of faces of `mesh` that cross by self_intersects()'s definition, as indices into
+/// mesh.faces (a face of zero area paired with itself). The one test behind the audit's
+/// `self_intersecting` and the repair's `self_intersections_left`, so that the two cannot
+/// disagree about a surface.
+std::vector<std::pair<std::size_t, std::size_t>> crossing_faces(const Mesh& mesh) {
+  // Vertices are identified by position: welded first, so that a face whose corners repeat a
+  // position (one that collapses to a segment or a point) is left out like one repeating an
+  // index, before it can be taken for a copy of another collapsed face.
+  const WeldResult welded = weld_coincident_vertices(mesh);
+  std::vector<std::pair<std::size_t, std::size_t>> crossing;
+  std::vector<Triangle> faces;
+  std::vector<std::size_t> original;         // faces[i] is mesh.faces[original[i]]
+  std::map<Triangle, std::size_t> first_on;  // sorted vertices -> the first face on them
+  for (std::size_t i = 0; i < welded.mesh.faces.size(); ++i) {
+    const Triangle& t = welded.mesh.faces[i];
+    if (repeats_vertex(t)) continue;
+    Triangle key = t;
+    std::sort(key.begin(), key.end());
+    // Two faces on the same three points overlap entirely (and would not make one surface).
+    const auto [first, inserted] = first_on.try_emplace(key, i);
+    if (!inserted) {
+      crossing.emplace_back(first->second, i);
+      continue;
+    }
+    faces.push_back(t);
+    original.push_back(i);
+  }
+  if (faces.empty()) return crossing;
+  Soup soup = make_soup(welded.mesh, faces);
+  SurfaceMesh surface;
+  build_surface(soup, surface, "self-intersection test");
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  PMP::self_intersections(surface, std::back_inserter(pairs));
+  // Face i of the surface is polygon i of the soup (detail::to_mesh).
+  for (const auto& [f, g] : pairs) {
+    if (f == g || faces_cross(corners(surface, f), corners(surface, g))) {
+      crossing.emplace_back(original[f.idx()], original[g.idx()]);
+    }
+  }
+  return crossing;
+}
+
 std::string count_text(std::size_t n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }
@@ -143,39 +186,7 @@ std::string count_text(std::size_t n, const char* one, const char* many) {
 
 bool self_intersects(const Mesh& mesh) {
   check_indices(mesh, "self-intersection test");
-  std::vector<Triangle> faces;
-  std::set<std::array<Vec3, 3>, bool (*)(const std::array<Vec3, 3>&, const std::array<Vec3, 3>&)>
-      seen([](const std::array<Vec3, 3>& a, const std::array<Vec3, 3>& b) {
-        for (int k = 0; k < 3; ++k) {
-          for (int c = 0; c < 3; ++c) {
-            if (a[k][c] != b[k][c]) return a[k][c] < b[k][c];
-          }
-        }
-        return false;
-      });
-  for (const Triangle& t : mesh.faces) {
-    if (repeats_vertex(t)) continue;
-    std::array<Vec3, 3> corners{mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]};
-    std::sort(corners.begin(), corners.end(), [](const Vec3& a, const Vec3& b) {
-      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-    });
-    // Two faces on the same three points overlap entirely.
-    if (!seen.insert(corners).second) return true;
-    faces.push_back(t);
-  }
-  if (faces.empty()) return false;
-  Soup soup = make_soup(mesh, faces);
-  // Points at one position are one point for intersection purposes.
-  PMP::repair_polygon_soup(soup.points, soup.polygons);
-  if (soup.polygons.empty()) return false;
-  SurfaceMesh surface;
-  build_surface(soup, surface, "self-intersection test");
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
-  PMP::self_intersections(surface, std::back_inserter(pairs));
-  for (const auto& [f, g] : pairs) {
-    if (f == g || faces_cross(corners(surface, f), corners(surface, g))) return true;
-  }
-  return false;
+  return !crossing_faces(mesh).empty();
 }
 
 RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
