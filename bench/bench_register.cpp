@@ -1,6 +1,7 @@
-// Pear-pile registration's speed on one core, stage by stage: reading the template mesh and
-// the scene, preparing the template, the whole detection, and everything one `fruitmesh
-// register` process does after start-up (issue: at most 100 ms per 4-pear scene).
+// Pear-pile registration's speed, stage by stage: reading the template mesh and the scene,
+// preparing the template or reading it from its cache, the whole detection (its spin stage on
+// one thread, /1, or on every core, /0: DetectParams::threads), and everything one `fruitmesh
+// register` process does after start-up, with and without --template-cache.
 //   build/bench/bench_register
 //   FRUITMESH_BENCH_SCENE=/tmp/reg_pears4/clouds/pile01_h0.60_r000.ply build/bench/bench_register
 // Without FRUITMESH_BENCH_SCENE the scene is made here: a pile of 4 YCB pears seen from 0.6 m
@@ -17,6 +18,7 @@
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/register/pile.hpp"
+#include "fruitmesh/register/template.hpp"
 #include "fruitmesh/rig/dataset.hpp"
 #include "fruitmesh/rig/model.hpp"
 #include "process_memory.hpp"
@@ -67,16 +69,29 @@ void BM_PrepareTemplate(benchmark::State& state) {
 }
 BENCHMARK(BM_PrepareTemplate)->Unit(benchmark::kMillisecond);
 
+/// The template cache every cached benchmark reads, written once by main.
+std::filesystem::path g_cache;
+
+void BM_ReadTemplateCache(benchmark::State& state) {
+  for (auto _ : state) {
+    const PoseTemplate model = cached_template(kPear, g_cache, TemplateParams{.fpfh = false});
+    benchmark::DoNotOptimize(model.diameter_m());
+  }
+}
+BENCHMARK(BM_ReadTemplateCache)->Unit(benchmark::kMillisecond);
+
 void BM_Detect(benchmark::State& state) {
   TemplateParams params;
   params.fpfh = false;
   const PoseTemplate model(read_mesh(kPear).mesh, params);
   const PointCloud scene = read_cloud(g_scene).cloud;
+  DetectParams detect;
+  detect.threads = static_cast<int>(state.range(0));
   std::size_t found = 0;
-  for (auto _ : state) found = detect_objects(model, scene, {}).objects.size();
+  for (auto _ : state) found = detect_objects(model, scene, detect).objects.size();
   state.counters["objects"] = static_cast<double>(found);
 }
-BENCHMARK(BM_Detect)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Detect)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 /// What one `fruitmesh register --template MESH --scene CLOUD` does after the loader.
 void BM_WholeRegister(benchmark::State& state) {
@@ -89,6 +104,15 @@ void BM_WholeRegister(benchmark::State& state) {
 }
 BENCHMARK(BM_WholeRegister)->Unit(benchmark::kMillisecond);
 
+/// The same with `--template-cache`, the cache already written.
+void BM_WholeRegisterCached(benchmark::State& state) {
+  for (auto _ : state) {
+    const PoseTemplate model = cached_template(kPear, g_cache, TemplateParams{.fpfh = false});
+    benchmark::DoNotOptimize(detect_objects(model, read_cloud(g_scene).cloud, {}).objects.size());
+  }
+}
+BENCHMARK(BM_WholeRegisterCached)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace fruitmesh
 
@@ -99,8 +123,11 @@ int main(int argc, char** argv) {
   const std::filesystem::path folder = std::filesystem::temp_directory_path() /
                                        ("fruitmesh_bench_register_" + std::to_string(::getpid()));
   fruitmesh::g_scene = given ? std::filesystem::path(given) : fruitmesh::make_scene(folder);
+  std::filesystem::create_directories(folder);
+  fruitmesh::g_cache = folder / "pear.template";
+  fruitmesh::cached_template(fruitmesh::kPear, fruitmesh::g_cache, {.fpfh = false});
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  if (!given) std::filesystem::remove_all(folder);
+  std::filesystem::remove_all(folder);
   return 0;
 }

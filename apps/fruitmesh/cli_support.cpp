@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/mesh_io.hpp"
 
 namespace fruitmesh::cli {
 namespace {
@@ -104,6 +105,38 @@ EstimateParams estimate_params(const PipelineOptions& o) {
   params.smoothing_k = o.smoothing_k;
   params.segment.support = support_from_name(o.support);
   return params;
+}
+
+void add_template_cache_option(CLI::App& command, std::vector<std::string>& caches) {
+  command.add_option("--template-cache", caches,
+                     "Prepared template file, once per --template in the same order: read when "
+                     "it exists (refused when stale: another mesh, settings or version), else "
+                     "prepared and written (docs/registration.md, \"Speed\")");
+}
+
+std::vector<std::unique_ptr<PoseTemplate>> prepare_templates(const std::vector<std::string>& meshes,
+                                                             const std::vector<std::string>& caches,
+                                                             const TemplateParams& params) {
+  if (!caches.empty() && caches.size() != meshes.size()) {
+    throw Error("--template-cache given " + std::to_string(caches.size()) + " times for " +
+                std::to_string(meshes.size()) + " templates (once per --template, in order)");
+  }
+  std::vector<std::unique_ptr<PoseTemplate>> models;
+  for (std::size_t k = 0; k < meshes.size(); ++k) {
+    try {
+      models.push_back(std::make_unique<PoseTemplate>(
+          caches.empty() ? PoseTemplate(read_mesh(meshes[k]).mesh, params)
+                         : cached_template(meshes[k], caches[k], params)));
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      // Errors of the cache name its file already; the mesh's name the mesh.
+      throw Error(what.rfind(meshes[k], 0) == 0 ||
+                          (!caches.empty() && what.rfind(caches[k], 0) == 0)
+                      ? what
+                      : meshes[k] + ": " + what);
+    }
+  }
+  return models;
 }
 
 }  // namespace fruitmesh::cli

@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "fruitmesh/core/stopwatch.hpp"
 #include "fruitmesh/pipeline/estimate.hpp"
+#include "fruitmesh/register/template.hpp"
 
 namespace fruitmesh::cli {
 
@@ -76,5 +78,16 @@ Mat4 read_transform(const std::string& file);
 
 /// "yes" / "no" for human-readable reports.
 inline const char* yes_no(bool value) { return value ? "yes" : "no"; }
+
+/// The option --template-cache FILE of the commands that take --template (once per template,
+/// in the same order).
+void add_template_cache_option(CLI::App& command, std::vector<std::string>& caches);
+
+/// The prepared template of each mesh file, through its cache file when `caches` names one
+/// (read from it, or prepared and written to it: cached_template). Error, naming the file, for
+/// a mesh the preparation refuses, a stale cache, or a cache count other than the templates'.
+std::vector<std::unique_ptr<PoseTemplate>> prepare_templates(const std::vector<std::string>& meshes,
+                                                             const std::vector<std::string>& caches,
+                                                             const TemplateParams& params);
 
 }  // namespace fruitmesh::cli

@@ -21,6 +21,7 @@ namespace {
 
 struct RegisterOptions {
   std::vector<std::string> templates;
+  std::vector<std::string> template_caches;
   std::string scene;
   std::size_t count = 0;
   std::string base_camera;
@@ -39,23 +40,14 @@ void run_register(const RegisterOptions& o) {
       o.base_camera.empty() ? std::nullopt : std::optional<Mat4>(read_transform(o.base_camera));
   Stopwatch total;
   Stopwatch load_clock;
-  std::vector<Mesh> meshes;
-  for (const std::string& file : o.templates) meshes.push_back(read_mesh(file).mesh);
   const PointCloud scene = read_cloud(o.scene).cloud;
   const double load_ms = load_clock.elapsed_ms();
+  // The templates' time holds reading their meshes, or their caches.
   Stopwatch template_clock;
-  std::vector<std::unique_ptr<PoseTemplate>> models;
+  const std::vector<std::unique_ptr<PoseTemplate>> models =
+      prepare_templates(o.templates, o.template_caches, TemplateParams{.fpfh = o.method != "ppf"});
   std::vector<const PoseTemplate*> model_list;
-  for (std::size_t k = 0; k < meshes.size(); ++k) {
-    try {
-      TemplateParams template_params;
-      template_params.fpfh = o.method != "ppf";
-      models.push_back(std::make_unique<PoseTemplate>(meshes[k], template_params));
-      model_list.push_back(models.back().get());
-    } catch (const Error& e) {
-      throw Error(o.templates[k] + ": " + e.what());
-    }
-  }
+  for (const auto& model : models) model_list.push_back(model.get());
   const double template_ms = template_clock.elapsed_ms();
   DetectParams params;
   params.count = o.count;
@@ -166,6 +158,7 @@ void register_register(CLI::App& root) {
                   "Template mesh (.ply .obj .off .stl), metres; give it several times for a pile "
                   "of mixed fruit (each object labelled with its template)")
       ->required();
+  add_template_cache_option(*cmd, o->template_caches);
   cmd->add_option("--scene", o->scene, "Scene cloud (.ply .pcd .xyz), camera frame, metres")
       ->required();
   cmd->add_option("--count", o->count, "Objects to find (default 0: as many as are found)");

@@ -16,8 +16,6 @@
 #include "fruitmesh/core/depth_image.hpp"
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/file_io.hpp"
-#include "fruitmesh/core/mesh_io.hpp"
-#include "fruitmesh/core/mesh_topology.hpp"
 #include "fruitmesh/grade/maturity.hpp"
 #include "fruitmesh/grade/sorting.hpp"
 
@@ -39,6 +37,7 @@ constexpr std::size_t kRefinePoints = 5000;
 
 struct SortOptions {
   std::vector<std::string> templates;
+  std::vector<std::string> template_caches;
   std::vector<std::string> scenes;
   std::string rgb;
   std::string intrinsics;
@@ -127,23 +126,16 @@ void run_sort(const SortOptions& o) {
     belt_source = "given";
   }
 
-  std::vector<Mesh> meshes;
-  std::vector<std::unique_ptr<PoseTemplate>> owned;
-  std::vector<const PoseTemplate*> models;
-  std::vector<std::optional<double>> volumes_cm3;
   Stopwatch template_clock;
-  for (const std::string& file : o.templates) {
-    meshes.push_back(read_mesh(file).mesh);
-    try {
-      owned.push_back(std::make_unique<PoseTemplate>(meshes.back(), TemplateParams{.fpfh = false}));
-    } catch (const Error& e) {
-      throw Error(file + ": " + e.what());
-    }
-    models.push_back(owned.back().get());
-    const MeshTopology topology = analyze_topology(meshes.back());
-    volumes_cm3.push_back(
-        topology.closed ? std::optional<double>(std::abs(signed_volume_m3(meshes.back())) * 1e6)
-                        : std::nullopt);
+  const std::vector<std::unique_ptr<PoseTemplate>> owned = prepare_templates(
+      o.templates, o.template_caches, TemplateParams{.fpfh = false, .solid_volume = true});
+  std::vector<const PoseTemplate*> models;
+  for (const auto& model : owned) models.push_back(model.get());
+  // Each pick's volume is its template's, when the template is closed.
+  std::vector<std::optional<double>> volumes_cm3;
+  for (const auto& model : owned) {
+    const std::optional<double> volume_m3 = model->solid_volume_m3();
+    volumes_cm3.push_back(volume_m3 ? std::optional<double>(*volume_m3 * 1e6) : std::nullopt);
   }
   const double template_ms = template_clock.elapsed_ms();
   Stopwatch load_clock;
@@ -284,6 +276,7 @@ void register_sort(CLI::App& root) {
       "Register, grade and list every fruit of a frame for a sorting robot (paper 001)", run_sort);
   cmd->add_option("--template", o->templates, "Template mesh; give several for mixed fruit")
       ->required();
+  add_template_cache_option(*cmd, o->template_caches);
   cmd->add_option(
          "--scene", o->scenes,
          "Scene cloud (camera frame) or depth PNG; given twice, the earlier frame first: the "

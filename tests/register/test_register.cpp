@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -16,12 +17,14 @@
 
 #include "fruitmesh/core/cloud_io.hpp"
 #include "fruitmesh/core/error.hpp"
+#include "fruitmesh/core/file_io.hpp"
 #include "fruitmesh/core/kdtree.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
 #include "fruitmesh/core/primitives.hpp"
 #include "fruitmesh/register/features.hpp"
 #include "fruitmesh/register/pile.hpp"
 #include "fruitmesh/register/registration.hpp"
+#include "fruitmesh/register/template.hpp"
 #include "fruitmesh/rig/camera.hpp"
 #include "fruitmesh/rig/noise.hpp"
 #include "fruitmesh/rig/pile.hpp"
@@ -605,6 +608,63 @@ TEST(Pile, FindsEveryPearOfARenderedPileAndOrdersThemByHeight) {
   Mesh broken = make_icosphere(0.03, 1);
   broken.faces.front()[0] = static_cast<std::uint32_t>(broken.vertices.size());
   EXPECT_THROW(PoseTemplate{broken}, Error);
+}
+
+/// Every figure of two detections alike, to the bit: the same search on the same numbers.
+void expect_same_detection(const DetectResult& a, const DetectResult& b) {
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t k = 0; k < a.objects.size(); ++k) {
+    EXPECT_EQ(a.objects[k].T_camera_model, b.objects[k].T_camera_model) << k;
+    EXPECT_EQ(a.objects[k].pick_order, b.objects[k].pick_order) << k;
+    EXPECT_EQ(a.objects[k].spin_weight, b.objects[k].spin_weight) << k;
+    EXPECT_EQ(a.objects[k].axis_sigma_deg, b.objects[k].axis_sigma_deg) << k;
+    EXPECT_EQ(a.objects[k].alternatives.size(), b.objects[k].alternatives.size()) << k;
+  }
+}
+
+TEST(Pile, SpinsResolvedInParallelAreTheSequentialOnes) {
+  const RenderedPile pile = render_pile(3);
+  const PoseTemplate model(pile.pear);
+  DetectParams one_thread;
+  one_thread.threads = 1;
+  DetectParams two_threads;
+  two_threads.threads = 2;
+  expect_same_detection(detect_objects(model, pile.cloud, one_thread),
+                        detect_objects(model, pile.cloud, two_threads));
+  DetectParams negative;
+  negative.threads = -1;
+  EXPECT_THROW(detect_objects(model, pile.cloud, negative), Error);
+}
+
+TEST(TemplateCache, ReadsBackTheSameTemplateAndRefusesAStaleOne) {
+  const RenderedPile pile = render_pile(3);
+  const test::TempDir dir;
+  const std::filesystem::path mesh_file = dir.path() / "pear.ply";
+  const std::filesystem::path cache = dir.path() / "pear.template";
+  write_mesh(mesh_file, pile.pear);
+  const TemplateParams params{.fpfh = true};
+  // Prepared and written, then read back: the same template, hence the same detection.
+  const PoseTemplate prepared = cached_template(mesh_file, cache, params);
+  ASSERT_TRUE(std::filesystem::exists(cache));
+  const PoseTemplate read = cached_template(mesh_file, cache, params);
+  EXPECT_EQ(read.centroid(), prepared.centroid());
+  EXPECT_EQ(read.axes(), prepared.axes());
+  EXPECT_EQ(read.rest_directions(), prepared.rest_directions());
+  EXPECT_EQ(read.dense().points(), prepared.dense().points());
+  EXPECT_EQ(read.features().size(), prepared.features().size());
+  EXPECT_EQ(read.pairs().pairs(), prepared.pairs().pairs());
+  expect_same_detection(detect_objects(prepared, pile.cloud), detect_objects(read, pile.cloud));
+  // Stale: other settings, another mesh; broken: truncated, not a cache at all.
+  EXPECT_THROW(cached_template(mesh_file, cache, TemplateParams{.fpfh = false}), Error);
+  Mesh other = pile.pear;
+  other.vertices.front().x() += 1e-3;
+  write_mesh(mesh_file, other);
+  EXPECT_THROW(cached_template(mesh_file, cache, params), Error);
+  const std::string bytes = test::read_text(cache);
+  const std::filesystem::path truncated = dir.path() / "truncated.template";
+  write_file_atomically(truncated, bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(read_template_cache(truncated, file_hash(mesh_file), params), Error);
+  EXPECT_THROW(read_template_cache(mesh_file, file_hash(mesh_file), params), Error);
 }
 
 TEST(RegisterCommand, JsonContractBaseFrameAndBadInput) {

@@ -118,4 +118,13 @@ std::string lowercase_extension(const std::filesystem::path& path) {
   return ext;
 }
 
+std::uint64_t file_hash(const std::filesystem::path& path) {
+  const MappedFile file(path);
+  std::uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a's offset basis and prime
+  for (const char c : file.bytes()) {
+    hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  }
+  return hash;
+}
+
 }  // namespace fruitmesh

@@ -1,5 +1,8 @@
 #include "fruitmesh/register/pile.hpp"
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -370,6 +373,7 @@ void joint_refinement(std::vector<Found>& objects, const std::vector<Vec3>& abov
 DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
                             const DetectParams& p) {
   if (scene.empty()) throw Error("scene has no points");
+  if (p.threads < 0) throw Error("detection: threads must be 0 (every core) or more");
   if (p.method != DetectMethod::kPointPairVoting && !model.params().fpfh) {
     throw Error("an FPFH detect method needs a template built with TemplateParams::fpfh");
   }
@@ -483,7 +487,7 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
   // itself speaks through the free space. An edge: the neighbouring cell saw only depth
   // farther than twice the explain distance, beyond any step of the fruit's own surface.
   const DepthGrid edge_grid(scene.points, 0.5 * voxel / std::max(median_z, voxel));
-  for (Found& f : found) {
+  const auto settle = [&](Found& f) {
     std::vector<Vec3> inner;
     for (const Vec3& q : f.explained) {
       if (!edge_grid.at_edge(q, 2.0 * explain)) inner.push_back(q);
@@ -498,8 +502,16 @@ DetectResult detect_objects(const PoseTemplate& model, const PointCloud& scene,
     f.object.height_m = out.plane.plane.signed_distance_m(f.object.centre_camera);
     f.object.visible_fraction = visible_fraction(f.object, f.explained, model, voxel);
     f.object.axis_constraint = axis_constraint(f.object, f.explained, model, explain);
-    out.objects.push_back(f.object);
+  };
+  if (p.threads == 1 || found.size() < 2) {
+    for (Found& f : found) settle(f);
+  } else {
+    tbb::task_arena arena(p.threads > 0 ? p.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, found.size(), [&](std::size_t i) { settle(found[i]); });
+    });
   }
+  for (const Found& f : found) out.objects.push_back(f.object);
   out.timings_ms.emplace_back("spin", spin_clock.elapsed_ms());
   assign_pick_order(out.objects, p.height_tie_factor * model.extents_m()[2]);
   return out;

@@ -89,6 +89,9 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   mean /= static_cast<double>(points.size());
   // An open template encloses no solid: its surface samples' mean stands for the centroid.
   centroid_ = solid_centroid(mesh).value_or(mean);
+  if (params.solid_volume && analyze_topology(mesh).closed) {
+    solid_volume_m3_ = std::abs(signed_volume_m3(mesh));
+  }
   Mat3 cov = Mat3::Zero();
   for (const Vec3& p : points) cov += (p - mean) * (p - mean).transpose();
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
@@ -104,15 +107,9 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   }
   extents_m_ = hi_axes - lo_axes;
   for (const Vec3& q : points) radius_m_ = std::max(radius_m_, (q - centroid_).norm());
-  const Voxelized features = voxelize(points, &normals, feature_spacing_m_);
+  Voxelized features = voxelize(points, &normals, feature_spacing_m_);
   feature_normals_ = features.normals;
-  coarse_ = KdTree(features.points);
   pair_spacing_m_ = params.pair_spacing_factor * diameter_m_;
-  const Voxelized pair_points = voxelize(features.points, &features.normals, pair_spacing_m_);
-  PpfParams pp;
-  pp.distance_step_m = pair_spacing_m_;
-  pp.cluster_distance_m = pair_spacing_m_;
-  ppf_ = std::make_unique<PpfModel>(pair_points.points, pair_points.normals, pp);
   // Rests sought on the feature points (few, so the descents are cheap), each then rolled to
   // its exact rest on the mesh's vertices, whose support function is the mesh's own.
   for (const Vec3& coarse :
@@ -124,13 +121,24 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
       rest_heights_m_.push_back(rest_height(mesh.vertices, centroid_, d));
     }
   }
-  dense_ = KdTree(std::move(points));
-  dense_normals_ = std::move(normals);
+  index(std::move(points), std::move(normals), std::move(features.points));
   if (params.fpfh) {
     FeatureParams fp;
     fp.radius_m = params.fpfh_radius_factor * feature_spacing_m_;
-    features_ = compute_fpfh(coarse_, features.normals, fp);
+    features_ = compute_fpfh(coarse_, feature_normals_, fp);
   }
+}
+
+void PoseTemplate::index(std::vector<Vec3> dense_points, std::vector<Vec3> dense_normals,
+                         std::vector<Vec3> feature_points) {
+  coarse_ = KdTree(std::move(feature_points));
+  const Voxelized pair_points = voxelize(coarse_.points(), &feature_normals_, pair_spacing_m_);
+  PpfParams pp;
+  pp.distance_step_m = pair_spacing_m_;
+  pp.cluster_distance_m = pair_spacing_m_;
+  ppf_ = std::make_unique<PpfModel>(pair_points.points, pair_points.normals, pp);
+  dense_ = KdTree(std::move(dense_points));
+  dense_normals_ = std::move(dense_normals);
 }
 
 }  // namespace fruitmesh

@@ -4,6 +4,7 @@
 /// write_file_atomically: a failed run leaves no partial file and never damages an existing one.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -35,6 +36,10 @@ class MappedFile {
 /// Writes `bytes` to a temporary file beside `path`, flushes it to disk and renames it over
 /// `path`. On any failure the temporary file is removed and Error is thrown.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+
+/// FNV-1a (64 bits) of the file's bytes: what a cache records of the file it was made from.
+/// Error as MappedFile.
+std::uint64_t file_hash(const std::filesystem::path& path);
 
 /// Lower-case file extension without the dot ("PLY" -> "ply"); empty when there is none.
 std::string lowercase_extension(const std::filesystem::path& path);

@@ -101,6 +101,10 @@ struct DetectParams {
                                          ///< are reported as alternatives
   double support_factor = 0.5;           ///< a pose whose lowest point is within this many feature
                                          ///< voxels of the table rests on it
+  /// Threads the found objects' spins are resolved on (each reads the scene and the template
+  /// only, so the result is the same on any number): 0 = TBB's default, every core, shared
+  /// with a caller's own TBB work; 1 = this thread alone.
+  int threads = 0;
 };
 
 /// A rival pose of a detected object the data cannot rule out.

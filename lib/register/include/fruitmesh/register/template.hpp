@@ -6,7 +6,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "fruitmesh/core/kdtree.hpp"
@@ -35,6 +37,8 @@ struct TemplateParams {
                                          ///< any rest's basin on a fruit
   bool fpfh = true;  ///< compute the template's FPFH: the FPFH detect methods need it, point-pair
                      ///< voting does not and skips its cost
+  bool solid_volume = false;  ///< measure the closed mesh's volume (solid_volume_m3): a topology
+                              ///< pass that `sort` needs for its picks and detection does not
 };
 
 /// A template mesh prepared for matching: dense surface samples with normals (the ICP target),
@@ -71,8 +75,23 @@ class PoseTemplate {
   const std::vector<Vec3>& rest_directions() const { return rest_directions_; }
   /// The centroid's height above the table in each rest (core/rest.hpp's h), same order.
   const std::vector<double>& rest_heights_m() const { return rest_heights_m_; }
+  /// The solid's volume when params().solid_volume asked for it and the mesh is closed
+  /// (mesh_topology.hpp), else empty.
+  std::optional<double> solid_volume_m3() const {
+    return solid_volume_m3_ >= 0 ? std::optional<double>(solid_volume_m3_) : std::nullopt;
+  }
 
  private:
+  friend void write_template_cache(const PoseTemplate&, std::uint64_t,
+                                   const std::filesystem::path&);
+  friend PoseTemplate read_template_cache(const std::filesystem::path&, std::uint64_t,
+                                          const TemplateParams&);
+  PoseTemplate() : dense_({}), coarse_({}) {}
+  /// The search structures over the samples: the two kd-trees and the point-pair model (built
+  /// on the feature samples voxelized again at the pair spacing).
+  void index(std::vector<Vec3> dense_points, std::vector<Vec3> dense_normals,
+             std::vector<Vec3> feature_points);
+
   TemplateParams params_;
   KdTree dense_;
   std::vector<Vec3> dense_normals_;
@@ -88,6 +107,25 @@ class PoseTemplate {
   double radius_m_ = 0.0;
   std::vector<Vec3> rest_directions_;
   std::vector<double> rest_heights_m_;
+  double solid_volume_m3_ = -1;  ///< negative: the mesh is open
 };
+
+/// The template cache (`register --template-cache`): a prepared template written once and read
+/// back in later processes instead of prepared again, which costs more than reading it
+/// (docs/registration.md, "Speed"). The file holds the cache format's version, `mesh_hash`
+/// (file_hash of the mesh file the template was prepared from) and the TemplateParams, then
+/// the samples, descriptors and rests; the search structures are rebuilt on reading, the same
+/// ones the preparation built. Written atomically; Error naming the file when it cannot be.
+void write_template_cache(const PoseTemplate& model, std::uint64_t mesh_hash,
+                          const std::filesystem::path& file);
+/// The template cached in `file`. Error naming the file when it is not a template cache, is
+/// truncated or malformed, or is stale: written by another version of the format, from another
+/// mesh (mesh_hash differs) or with other params.
+PoseTemplate read_template_cache(const std::filesystem::path& file, std::uint64_t mesh_hash,
+                                 const TemplateParams& params);
+/// The template of the mesh file `mesh_file` (read as read_mesh reads it) with `params`: read
+/// from `cache` when that file exists (Error when it is stale), else prepared and written there.
+PoseTemplate cached_template(const std::filesystem::path& mesh_file,
+                             const std::filesystem::path& cache, const TemplateParams& params);
 
 }  // namespace fruitmesh
