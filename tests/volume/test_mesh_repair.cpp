@@ -121,6 +121,30 @@ TEST(RepairMesh, TurnsAnInsideOutMeshOutwardAndLeavesLargeHoles) {
   EXPECT_FALSE(analyze_topology(open.mesh).closed);
 }
 
+// Two tetrahedra touching at the corner (1, 0, 0), the second one inside out. Splitting the
+// pinched corner leaves two copies of that point: a touch, not a crossing, for the repair as for
+// the audit, so the repair orients each tetrahedron outward by nesting.
+TEST(RepairMesh, TakesTwoShellsTouchingAtACornerForATouchAndOrientsBoth) {
+  Mesh touching;
+  touching.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1),
+                       Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(2, 1, 0), Vec3(2, 0, 1)};
+  touching.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3},   // outward
+                    {4, 5, 6}, {4, 7, 5}, {4, 6, 7}, {5, 7, 6}};  // inward
+  ASSERT_FALSE(self_intersects(touching));
+  const RepairResult r = repair_mesh(touching);
+  EXPECT_EQ(change_count(r, "weld"), 1u);
+  EXPECT_EQ(change_count(r, "split_non_manifold_vertices"), 1u);
+  EXPECT_FALSE(r.self_intersections_left);
+  EXPECT_EQ(change_count(r, "faces_flipped"), 4u);  // the second tetrahedron's
+  EXPECT_FALSE(self_intersects(r.mesh));
+  const MeshTopology t = analyze_topology(r.mesh);
+  EXPECT_TRUE(t.closed && t.manifold && t.oriented);
+  // Each tetrahedron holds 1/6 m^3; the exact volume is rounded once.
+  constexpr double kBothTetrahedraM3 = 2.0 / 6;
+  constexpr double kOneRoundingM3 = 1e-16;
+  EXPECT_NEAR(exact_volume_m3(r.mesh), kBothTetrahedraM3, kOneRoundingM3);
+}
+
 TEST(RepairMesh, ClosesTheYcbPearsCoincidentVertices) {
   const Mesh mesh = read_mesh(test::ycb_mesh("016_pear")).mesh;
   const RepairResult r = repair_mesh(mesh);

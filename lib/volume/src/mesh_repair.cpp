@@ -252,9 +252,11 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
   // Outward: PMP's nesting-aware orientation needs a closed surface free of self-intersections;
   // otherwise a closed surface is turned inside out as a whole if its volume is negative.
   // (Orienting moves no point, so the crossings found here are still the crossings below.)
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> crossing;
+  // Crossings are the audit's (crossing_faces): CGAL's own test on the surface would take the
+  // copies of a split pinch vertex for two points and two faces touching there for a crossing.
+  std::vector<std::pair<std::size_t, std::size_t>> crossing;
   if (CGAL::is_closed(surface)) {
-    PMP::self_intersections(surface, std::back_inserter(crossing));
+    crossing = crossing_faces(to_mesh(surface));
     if (crossing.empty()) {
       PMP::orient_to_bound_a_volume(surface);
     } else if (PMP::volume(surface) < 0) {
@@ -276,7 +278,7 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
   // remeshed when CGAL's local repair leaves none, then oriented by nesting; else the surface
   // stays as it was and the crossings are reported as left.
   if (!crossing.empty()) {
-    std::set<SurfaceMesh::Face_index> involved;
+    std::set<std::size_t> involved;
     for (const auto& [a, b] : crossing) involved.insert({a, b});
     if (detail::remove_crossings(surface)) {
       PMP::orient_to_bound_a_volume(surface);
@@ -284,6 +286,8 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
       record("self_intersections_removed", involved.size(),
              count_text(involved.size(), "crossing face", "crossing faces") +
                  " and their neighbourhood remeshed so that no two faces cross");
+      // CGAL judged the remeshed surface by its own test; what is reported is the audit's.
+      result.self_intersections_left = !crossing_faces(result.mesh).empty();
     } else {
       result.self_intersections_left = true;
     }

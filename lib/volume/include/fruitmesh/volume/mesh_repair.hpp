@@ -35,10 +35,12 @@ struct RepairChange {
 };
 
 struct RepairResult {
-  Mesh mesh;                             ///< the repaired mesh
-  std::vector<RepairChange> changes;     ///< only kinds with a non-zero count, in repair order
-  std::size_t holes_left = 0;            ///< holes larger than params.max_hole_edges
-  bool self_intersections_left = false;  ///< faces still cross after CGAL's local repair
+  Mesh mesh;                          ///< the repaired mesh
+  std::vector<RepairChange> changes;  ///< only kinds with a non-zero count, in repair order
+  std::size_t holes_left = 0;         ///< holes larger than params.max_hole_edges
+  /// faces of a closed result still cross (by self_intersects(), as the audit of the result
+  /// would say) after CGAL's local repair
+  bool self_intersections_left = false;
 };
 
 /// Repairs in this order: weld vertices at bit-identical positions; drop faces that repeat a
