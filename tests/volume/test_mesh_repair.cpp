@@ -145,6 +145,20 @@ TEST(RepairMesh, TakesTwoShellsTouchingAtACornerForATouchAndOrientsBoth) {
   EXPECT_NEAR(exact_volume_m3(r.mesh), kBothTetrahedraM3, kOneRoundingM3);
 }
 
+// tests/data/volume/README.md: two border cycles, of which triangulate_hole patches one and
+// leaves the other as it was; holes_left is what the result has open, not what was not tried.
+TEST(RepairMesh, CountsAHoleItCannotPatchAsLeft) {
+  const Mesh mesh =
+      read_mesh(test::source_dir() / "tests" / "data" / "volume" / "cube_and_corner_tetra.off")
+          .mesh;
+  const RepairResult r = repair_mesh(mesh);
+  EXPECT_EQ(change_count(r, "holes_filled"), 1u);
+  EXPECT_EQ(r.holes_left, 1u);
+  const MeshTopology t = analyze_topology(r.mesh);
+  EXPECT_FALSE(t.closed);
+  EXPECT_EQ(t.boundary_edges, 6u);
+}
+
 TEST(RepairMesh, ClosesTheYcbPearsCoincidentVertices) {
   const Mesh mesh = read_mesh(test::ycb_mesh("016_pear")).mesh;
   const RepairResult r = repair_mesh(mesh);

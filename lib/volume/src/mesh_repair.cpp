@@ -91,6 +91,23 @@ std::size_t build_surface(Soup& soup, SurfaceMesh& surface, const char* what) {
   return soup.points.size() - points_before;
 }
 
+/// One border halfedge of each boundary cycle of the surface, with the cycle's length.
+std::vector<std::pair<SurfaceMesh::Halfedge_index, std::size_t>> border_cycles(
+    const SurfaceMesh& surface) {
+  std::vector<std::pair<SurfaceMesh::Halfedge_index, std::size_t>> cycles;
+  std::vector<bool> visited(surface.number_of_halfedges(), false);
+  for (const auto h : surface.halfedges()) {
+    if (!surface.is_border(h) || visited[h.idx()]) continue;
+    std::size_t length = 0;
+    for (auto g = h; !visited[g.idx()]; g = surface.next(g)) {
+      visited[g.idx()] = true;
+      ++length;
+    }
+    cycles.emplace_back(h, length);
+  }
+  return cycles;
+}
+
 /// True when the corners of b, by position, run the same way round as those of a.
 bool same_orientation(const Mesh& ma, const Triangle& a, const Mesh& mb, const Triangle& b) {
   for (int k = 0; k < 3; ++k) {
@@ -221,29 +238,20 @@ RepairResult repair_mesh(const Mesh& mesh, const RepairParams& params) {
          count_text(split, "vertex", "vertices") +
              " duplicated so that every vertex has one fan of faces");
 
-  // Holes: one border halfedge per boundary cycle, with the cycle's length.
-  std::vector<std::pair<SurfaceMesh::Halfedge_index, std::size_t>> holes;
-  std::vector<bool> visited(surface.number_of_halfedges(), false);
-  for (const auto h : surface.halfedges()) {
-    if (!surface.is_border(h) || visited[h.idx()]) continue;
-    std::size_t length = 0;
-    for (auto g = h; !visited[g.idx()]; g = surface.next(g)) {
-      visited[g.idx()] = true;
-      ++length;
-    }
-    holes.emplace_back(h, length);
-  }
   std::size_t filled = 0, patch_faces = 0;
-  for (const auto& [h, length] : holes) {
-    if (length > params.max_hole_edges) {
-      ++result.holes_left;
-      continue;
-    }
+  for (const auto& [h, length] : border_cycles(surface)) {
+    if (length > params.max_hole_edges) continue;
     std::vector<SurfaceMesh::Face_index> patch;
     PMP::triangulate_hole(surface, h, std::back_inserter(patch));
-    ++filled;
-    patch_faces += patch.size();
+    // A hole that has no patch without a non-manifold edge or a degenerate triangle (a cycle
+    // through several copies of one split vertex) is left as it was.
+    if (!surface.is_border(h)) {
+      ++filled;
+      patch_faces += patch.size();
+    }
   }
+  // What is left open, whether too large to fill or without a patch.
+  result.holes_left = border_cycles(surface).size();
   record("holes_filled", filled,
          count_text(filled, "hole", "holes") + " of at most " +
              std::to_string(params.max_hole_edges) + " edges filled with " +

@@ -37,7 +37,10 @@ struct RepairChange {
 struct RepairResult {
   Mesh mesh;                          ///< the repaired mesh
   std::vector<RepairChange> changes;  ///< only kinds with a non-zero count, in repair order
-  std::size_t holes_left = 0;         ///< holes larger than params.max_hole_edges
+  /// boundary cycles of the result: holes larger than params.max_hole_edges, and holes
+  /// triangulate_hole finds no patch for (every patch would add a non-manifold edge or a
+  /// degenerate triangle)
+  std::size_t holes_left = 0;
   /// faces of a closed result still cross (by self_intersects(), as the audit of the result
   /// would say) after CGAL's local repair
   bool self_intersections_left = false;
