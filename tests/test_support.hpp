@@ -84,6 +84,16 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   std::ofstream(path, std::ios::binary) << text;
 }
 
+/// `a` and a copy of `b` moved by `offset`, as one mesh (b's vertices after a's, each shell on
+/// its own vertices).
+inline Mesh merged(const Mesh& a, const Mesh& b, const Vec3& offset = Vec3::Zero()) {
+  Mesh out = a;
+  const auto base = static_cast<std::uint32_t>(out.vertices.size());
+  for (const Vec3& v : b.vertices) out.vertices.push_back(v + offset);
+  for (const Triangle& t : b.faces) out.faces.push_back({t[0] + base, t[1] + base, t[2] + base});
+  return out;
+}
+
 /// The obvious volume: plain double sum of origin-based signed tetrahedra, nothing clever.
 inline double brute_force_volume_m3(const Mesh& mesh) {
   double sum = 0;

@@ -19,15 +19,6 @@
 namespace fruitmesh {
 namespace {
 
-/// `a` and a copy of `b` moved by `offset`, as one mesh of two components.
-Mesh merge(const Mesh& a, const Mesh& b, const Vec3& offset) {
-  Mesh out = a;
-  const auto base = static_cast<std::uint32_t>(out.vertices.size());
-  for (const Vec3& v : b.vertices) out.vertices.push_back(v + offset);
-  for (const Triangle& t : b.faces) out.faces.push_back({t[0] + base, t[1] + base, t[2] + base});
-  return out;
-}
-
 std::size_t change_count(const RepairResult& r, const std::string& kind) {
   const auto it = std::find_if(r.changes.begin(), r.changes.end(),
                                [&](const RepairChange& c) { return c.kind == kind; });
@@ -36,11 +27,11 @@ std::size_t change_count(const RepairResult& r, const std::string& kind) {
 
 TEST(SelfIntersects, OverlappingBoxesDoAndSeparateOnesDoNot) {
   const Mesh box = make_box(0.02, 0.02, 0.02);
-  EXPECT_TRUE(self_intersects(merge(box, box, Vec3(0.01, 0.013, 0.007))));
-  EXPECT_FALSE(self_intersects(merge(box, box, Vec3(0.05, 0, 0))));
+  EXPECT_TRUE(self_intersects(test::merged(box, box, Vec3(0.01, 0.013, 0.007))));
+  EXPECT_FALSE(self_intersects(test::merged(box, box, Vec3(0.05, 0, 0))));
   EXPECT_FALSE(self_intersects(make_icosphere(0.03, 3)));
   // Boxes sharing a face's plane but not its interior touch without crossing.
-  EXPECT_FALSE(self_intersects(merge(box, box, Vec3(0.02, 0.03, 0))));
+  EXPECT_FALSE(self_intersects(test::merged(box, box, Vec3(0.02, 0.03, 0))));
   // One face twice overlaps itself entirely.
   Mesh doubled = box;
   doubled.faces.push_back(box.faces.front());

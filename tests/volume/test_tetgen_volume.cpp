@@ -1,11 +1,12 @@
-// TetGen's tetrahedra against the exact volume of the surface they fill, the tetrahedra files
-// read back, and TetGen's refusals turned into errors.
+// TetGen's tetrahedra against the exact volume of the surface they fill (cavities left out), the
+// tetrahedra files read back, and TetGen's refusals turned into errors.
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
@@ -72,6 +73,37 @@ TEST(TetgenVolume, KeptTetrahedraArePositiveAndSumToTheVolume) {
   EXPECT_NEAR(sum, 0.06 * 0.04 * 0.03, kTetgenRelTol * 0.06 * 0.04 * 0.03);
 }
 
+Mesh inside_out(Mesh mesh) {
+  for (Triangle& t : mesh.faces) std::swap(t[1], t[2]);
+  return mesh;
+}
+
+// TetGen fills every region the surface encloses, a cavity too; the solid is what lies inside an
+// odd number of shells, whichever way their faces point. Nested cubes about one centre (edges
+// 2, 1 and 0.5 m, their volumes exact in binary) give exact expectations.
+TEST(TetgenVolume, LeavesCavitiesOutWhicheverWayTheirShellsFace) {
+  const Mesh outer = make_box(2, 2, 2), inner = make_box(1, 1, 1), core = make_box(0.5, 0.5, 0.5);
+  TetgenParams params;
+  params.keep_tets = true;
+  // A hollow cube, its inner shell facing into the cavity: the exact signed sum agrees.
+  const Mesh hollow = test::merged(outer, inside_out(inner));
+  TetgenResult r = tetgen_volume(hollow, params);
+  EXPECT_NEAR(r.volume_m3, 7.0, kTetgenRelTol * 7.0);
+  EXPECT_NEAR(exact_volume_m3(hollow), 7.0, kTetgenRelTol * 7.0);
+  // The kept tetrahedra are the solid's: none inside the cavity.
+  EXPECT_EQ(r.mesh.tets.size(), r.tets);
+  for (const Tetrahedron& t : r.mesh.tets) {
+    Vec3 centre = Vec3::Zero();
+    for (const std::uint32_t n : t) centre += r.mesh.nodes[n] / 4;
+    EXPECT_GT(centre.cwiseAbs().maxCoeff(), 0.5) << "a tetrahedron in the cavity";
+  }
+  // The inner shell facing out, as an exporter may leave it: the same solid.
+  EXPECT_NEAR(tetgen_volume(test::merged(outer, inner)).volume_m3, 7.0, kTetgenRelTol * 7.0);
+  // A core in the cavity is solid again (depth 3): 8 - 1 + 1/8.
+  const Mesh nested = test::merged(test::merged(outer, inner), core);
+  EXPECT_NEAR(tetgen_volume(nested).volume_m3, 7.125, kTetgenRelTol * 7.125);
+}
+
 /// The counts a MEDIT file declares after its "Vertices" and "Tetrahedra" keywords.
 std::pair<std::size_t, std::size_t> medit_counts(const std::string& text) {
   std::istringstream in(text);
@@ -121,12 +153,8 @@ TEST(TetgenVolume, RefusalsAreErrorsNotExits) {
   EXPECT_THROW(tetgen_volume(make_box(1, 1, 1), loud), Error);
 
   // Two boxes overlapping by half: facets cross each other, which TetGen refuses.
-  Mesh two = make_box(0.02, 0.02, 0.02);
-  const Mesh other = make_box(0.02, 0.02, 0.02);
-  const auto base = static_cast<std::uint32_t>(two.vertices.size());
-  for (const Vec3& v : other.vertices) two.vertices.push_back(v + Vec3(0.01, 0.013, 0.007));
-  for (const Triangle& t : other.faces)
-    two.faces.push_back({t[0] + base, t[1] + base, t[2] + base});
+  const Mesh box = make_box(0.02, 0.02, 0.02);
+  const Mesh two = test::merged(box, box, Vec3(0.01, 0.013, 0.007));
   try {
     tetgen_volume(two);
     ADD_FAILURE() << "TetGen accepted intersecting boxes";

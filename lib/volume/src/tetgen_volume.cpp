@@ -17,6 +17,7 @@
 #include <mutex>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "face_cleanup.hpp"
@@ -29,7 +30,10 @@
 namespace fruitmesh {
 namespace {
 
-constexpr const char* kFixedSwitches = "pzQM";
+// p: the surface as a PLC, z: indices from 0, Q: print nothing, M: keep nearly coplanar facets
+// apart, A: number the regions the facets bound (solid_tetrahedra), n: each tetrahedron's
+// neighbours.
+constexpr const char* kFixedSwitches = "pzQMAn";
 // The longest time limit accepted (11.6 days): the deadline is kept on the steady clock, whose
 // range a limit of 1e300 s would overflow.
 constexpr double kMaxTimeLimitS = 1e6;
@@ -84,6 +88,52 @@ bool write_all(int fd, const void* data, std::size_t size) {
   return true;
 }
 
+// TetGen fills every bounded region of the surface, a cavity inside a shell as well as the solid
+// around it. A point is inside the solid when a path from it to the outside crosses the surface
+// an odd number of times (the parity rule, which the rays figure follows too): each region
+// (-A numbers them; facets separate them) gets its depth, 1 next to the outside (a face without
+// a neighbour) and one more across each facet inward, and the solid is the regions at an odd
+// depth. Exact on the tetrahedra's adjacency alone: no point is located.
+std::vector<bool> solid_tetrahedra(const tetgenio& out) {
+  const int count = out.numberoftetrahedra;
+  const int attributes = out.numberoftetrahedronattributes;
+  // The region number is the last attribute; numbered densely here.
+  std::vector<std::size_t> region(static_cast<std::size_t>(count));
+  std::unordered_map<long long, std::size_t> dense;
+  for (int t = 0; t < count; ++t) {
+    const auto number = static_cast<long long>(
+        out.tetrahedronattributelist[static_cast<std::ptrdiff_t>(t) * attributes + attributes - 1]);
+    region[t] = dense.try_emplace(number, dense.size()).first->second;
+  }
+  std::vector<std::vector<std::size_t>> next_to(dense.size());
+  std::vector<std::size_t> depth(dense.size(), 0);  // 0: not reached
+  std::vector<std::size_t> queue;
+  for (int t = 0; t < count; ++t) {
+    for (int k = 0; k < 4; ++k) {
+      const int u = out.neighborlist[4 * static_cast<std::ptrdiff_t>(t) + k];
+      if (u < 0) {
+        if (depth[region[t]] == 0) {
+          depth[region[t]] = 1;
+          queue.push_back(region[t]);
+        }
+      } else if (region[u] != region[t]) {
+        next_to[region[t]].push_back(region[u]);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < queue.size(); ++i) {
+    for (const std::size_t r : next_to[queue[i]]) {
+      if (depth[r] == 0) {
+        depth[r] = depth[queue[i]] + 1;
+        queue.push_back(r);
+      }
+    }
+  }
+  std::vector<bool> solid(static_cast<std::size_t>(count));
+  for (int t = 0; t < count; ++t) solid[t] = depth[region[t]] % 2 == 1;
+  return solid;
+}
+
 // TetGen on the prepared surface with the parent's parsed switches, in the child: the result
 // goes to `fd`.
 void tetrahedralize_into(int fd, const std::vector<Vec3>& used, const std::vector<Triangle>& faces,
@@ -123,16 +173,18 @@ void tetrahedralize_into(int fd, const std::vector<Vec3>& used, const std::vecto
     return;
   }
   header.nodes = static_cast<std::uint64_t>(out.numberofpoints);
-  header.tets = static_cast<std::uint64_t>(out.numberoftetrahedra);
   header.steiner_points = header.nodes > used.size() ? header.nodes - used.size() : 0;
   auto node = [&out](int i) {
     return Vec3(out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]);
   };
+  const std::vector<bool> solid = solid_tetrahedra(out);
   CompensatedSum sum;
   std::vector<Tetrahedron> tets;
-  if (params.keep_tets) tets.reserve(header.tets);
+  if (params.keep_tets) tets.reserve(static_cast<std::size_t>(out.numberoftetrahedra));
   const int corners = out.numberofcorners;
   for (int t = 0; t < out.numberoftetrahedra; ++t) {
+    if (!solid[t]) continue;
+    ++header.tets;
     const int* c = out.tetrahedronlist + static_cast<std::ptrdiff_t>(corners) * t;
     const Vec3 o = node(c[0]);
     const double det = (node(c[1]) - o).dot((node(c[2]) - o).cross(node(c[3]) - o));

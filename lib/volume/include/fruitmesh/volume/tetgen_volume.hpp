@@ -23,8 +23,9 @@ struct TetMesh {
 };
 
 struct TetgenParams {
-  /// TetGen quality switches appended to the fixed "pzQ" (tetrahedralise the surface, index
-  /// from zero, print nothing), e.g. "q1.414a1e-8" for radius-edge ratio 1.414 and at most
+  /// TetGen quality switches appended to the fixed "pzQMAn" (tetrahedralise the surface, index
+  /// from zero, print nothing, keep nearly coplanar facets, number the regions, give the
+  /// neighbours), e.g. "q1.414a1e-8" for radius-edge ratio 1.414 and at most
   /// 1e-8 m^3 per tetrahedron. Empty by default: the constrained Delaunay tetrahedralisation
   /// of the surface, the fewest tetrahedra and no Steiner points on the surface unless TetGen
   /// needs them to recover it, so the sum equals the surface's volume up to rounding. Accepted:
@@ -40,15 +41,18 @@ struct TetgenParams {
 };
 
 struct TetgenResult {
-  double volume_m3 = 0;            ///< sum of tetrahedron volumes (Neumaier compensated sum)
+  double volume_m3 = 0;            ///< sum of the solid's tetrahedra (Neumaier compensated sum)
   std::size_t nodes = 0;           ///< TetGen's output nodes, input vertices included
-  std::size_t tets = 0;            ///< tetrahedra
+  std::size_t tets = 0;            ///< tetrahedra of the solid (cavities' left out)
   std::size_t steiner_points = 0;  ///< nodes TetGen added beyond the input vertices
-  TetMesh mesh;                    ///< the tetrahedra when params.keep_tets, else empty
+  TetMesh mesh;                    ///< the solid's tetrahedra when params.keep_tets, else empty
 };
 
 /// Tetrahedralises a closed surface with TetGen (libtet, built with TETLIBRARY so that its
-/// failures are exceptions) and sums the tetrahedra. Vertices at one position are passed as
+/// failures are exceptions) and sums the tetrahedra of the solid it bounds. TetGen fills every
+/// region the surface encloses; the solid is the regions a path to the outside leaves through
+/// the surface an odd number of times (a shell inside a shell bounds a cavity, whichever way
+/// its faces point), found from the regions' adjacency. Vertices at one position are passed as
 /// one point, faces that then repeat a vertex (zero volume) are left out, and so are vertices
 /// no face uses. TetGen runs in a child process (fork): libtet 1.5.0 ends the process on some
 /// surfaces it should take (an assertion in its cavity filling, seen on convex hulls of fruit
