@@ -55,7 +55,7 @@ void BM_PointInside(benchmark::State& state) {
 }
 BENCHMARK(BM_PointInside)->Unit(benchmark::kMicrosecond);
 
-/// On the repaired pear: the pear as shipped has a zero-volume fin, found before CGAL runs.
+/// On the repaired pear, which no two faces cross: the whole test, as docs/audit.md times it.
 void BM_SelfIntersects(benchmark::State& state) {
   const Mesh repaired = repair_mesh(pear()).mesh;
   for (auto _ : state) benchmark::DoNotOptimize(self_intersects(repaired));
