@@ -104,6 +104,34 @@ def main():
     write("manifest", "plain.csv", "file,mass_g,volume_cm3,fruit_id\na.ply,10.5,11,f1\nb.ply,9,,f2\n")
     write("manifest", "quoted.csv", 'file,mass_g\n"dir, with comma/a.ply",1e1\n"say ""x"".ply",3\r\n')
     write("manifest", "extra.csv", "height_m,file,mass_g,roll_deg\n0.3,c.pcd,20,15\n")
+    write("template_cache", "tetrahedron.template", template_cache())
+    write("template_cache", "tetrahedron-no-fpfh.template", template_cache(fpfh=False))
+
+
+def template_cache(fpfh=True):
+    """A template cache as lib/register/src/template_cache.cpp writes it, for a template of a
+    few samples (a real one is hundreds of kilobytes): default TemplateParams, a 0.1 m
+    diameter, four samples at a tetrahedron's corners, one rest. Without fpfh its params differ
+    from the fuzz target's, so the reader refuses it as stale."""
+    d = 0.1
+    corners = [(1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)]
+    unit = [tuple(c / 3 ** 0.5 for c in p) for p in corners]
+    points = [tuple(0.5 * d / 3 ** 0.5 * c for c in p) for p in corners]
+
+    def vec_array(vectors):
+        return struct.pack("<Q", len(vectors)) + b"".join(struct.pack("<3d", *v) for v in vectors)
+
+    params = struct.pack("<4dQQqBB", 0.01, 0.04, 0.08, 5.0, 16, 1, 200, int(fpfh), 0)
+    sizes = struct.pack("<7d", d, 0.04 * d, 0.08 * d, 0.01 * d, 0.01, 0.5 * d, -1.0)
+    frame = struct.pack("<3d", 0, 0, 0) + struct.pack("<9d", 1, 0, 0, 0, 1, 0, 0, 0, 1)
+    frame += struct.pack("<3d", d, d, d)
+    features = struct.pack("<Q", len(points) if fpfh else 0)
+    if fpfh:
+        features += b"".join(struct.pack("<33f", *([100 / 11] * 33)) for _ in points)
+    rests = vec_array([(0, 0, 1)]) + struct.pack("<Q", 1) + struct.pack("<d", 0.3 * d)
+    return (b"FMTEMPL\n" + struct.pack("<IQ", 1, 0x5EED) + params + sizes + frame +
+            vec_array(points) + vec_array(unit) + vec_array(points) + vec_array(unit) +
+            features + rests)
 
 
 if __name__ == "__main__":

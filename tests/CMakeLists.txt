@@ -21,7 +21,7 @@ fruitmesh_add_test(test_core
   LIBS fruitmesh::core)
 fruitmesh_add_test(test_fuzz_corpus
   SOURCES fuzz/test_fuzz_corpus.cpp
-  LIBS fruitmesh::core)
+  LIBS fruitmesh::core fruitmesh::register)
 fruitmesh_add_test(test_volume
   SOURCES volume/test_exact_volume.cpp volume/test_tetgen_volume.cpp volume/test_ray_volume.cpp volume/test_mesh_repair.cpp volume/test_audit.cpp
   LIBS fruitmesh::volume)

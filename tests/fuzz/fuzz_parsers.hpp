@@ -6,6 +6,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -16,6 +18,7 @@
 #include "fruitmesh/core/error.hpp"
 #include "fruitmesh/core/intrinsics.hpp"
 #include "fruitmesh/core/mesh_io.hpp"
+#include "fruitmesh/register/template.hpp"
 
 namespace fruitmesh::fuzz {
 
@@ -33,7 +36,17 @@ struct FuzzTarget {
 
 inline const std::string kFuzzName = "fuzz";  ///< the file name in the readers' errors
 
-inline constexpr std::array<FuzzTarget, 13> kFuzzTargets = {{
+/// A template cache is checked against its mesh's hash before anything else: the fuzzed file's
+/// own hash field (bytes 12-19, after the magic and the version) stands for the mesh's, so
+/// that the inputs reach the reader's body.
+inline void parse_template_cache_bytes(std::string_view b) {
+  constexpr std::size_t kHashAt = 12;
+  std::uint64_t hash = 0;
+  if (b.size() >= kHashAt + sizeof hash) std::memcpy(&hash, b.data() + kHashAt, sizeof hash);
+  parse_template_cache(b, hash, TemplateParams{}, kFuzzName);
+}
+
+inline constexpr std::array<FuzzTarget, 14> kFuzzTargets = {{
     {"ply_cloud", [](std::string_view b) { parse_cloud(b, CloudFormat::kPly, kFuzzName); }},
     {"pcd", [](std::string_view b) { parse_cloud(b, CloudFormat::kPcd, kFuzzName); }},
     {"xyz", [](std::string_view b) { parse_cloud(b, CloudFormat::kXyz, kFuzzName); }},
@@ -57,6 +70,7 @@ inline constexpr std::array<FuzzTarget, 13> kFuzzTargets = {{
      [](std::string_view b) {
        parse_manifest(std::string(b), std::filesystem::path("fuzz"), kFuzzName);
      }},
+    {"template_cache", parse_template_cache_bytes},
 }};
 
 /// The target called `name`; Error when there is none.

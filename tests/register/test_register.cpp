@@ -370,6 +370,17 @@ TEST(CoarseRegistration, RansacAndCliqueRecoverATransformFromNoisyMatches) {
   EXPECT_TRUE(coarse_register(source, target, {{0, 0}}).hypotheses.empty());
 }
 
+TEST(PointPairVoting, RefusesPointsSpanningMoreStepsThanItsKeysCount) {
+  // Two points a kilometre apart in 1 mm steps: a million distance bins times 15^3 angle bins
+  // is past the 32-bit keys (a template cache found by fuzzing held such points).
+  PpfParams params;
+  params.distance_step_m = 1e-3;
+  const std::vector<Vec3> far = {Vec3::Zero(), Vec3(1000, 0, 0)};
+  EXPECT_THROW(PpfModel(far, {Vec3::UnitZ(), Vec3::UnitZ()}, params), Error);
+  const std::vector<Vec3> near = {Vec3::Zero(), Vec3(0.1, 0, 0)};
+  EXPECT_NO_THROW(PpfModel(near, {Vec3::UnitZ(), Vec3::UnitZ()}, params));
+}
+
 TEST(PointPairVoting, FindsThePoseOfAnAsymmetricShape) {
   // An ellipsoid with three different axes moved by T: its best vote clusters are T and its
   // three symmetric twins (turns of 180 degrees about an axis), so one of the best four must

@@ -43,8 +43,18 @@ PpfModel::PpfModel(std::vector<Vec3> points, std::vector<Vec3> normals, const Pp
     for (const Vec3& b : points_) max_distance_m_ = std::max(max_distance_m_, (a - b).norm());
   }
   centre_ /= static_cast<double>(points_.size());
-  distance_bins_ = static_cast<std::size_t>(max_distance_m_ / params_.distance_step_m) + 1;
   const std::size_t half = static_cast<std::size_t>(params_.angle_bins / 2);
+  // A key per distance bin and three angles' bins, each with an entry of the offsets table: a
+  // template spans some ten steps (PpfParams), and one spanning thousands is no template.
+  constexpr double kMaxKeys = 1 << 24;
+  const double steps = max_distance_m_ / params_.distance_step_m;
+  const double angle_keys =
+      static_cast<double>(half) * static_cast<double>(half) * static_cast<double>(half);
+  if (!((steps + 1.0) * angle_keys <= kMaxKeys)) {
+    throw Error("point-pair model: the points span too many distance steps (" +
+                std::to_string(steps) + ") for its key table");
+  }
+  distance_bins_ = static_cast<std::size_t>(steps) + 1;
   const double bins_per_radian = static_cast<double>(params_.angle_bins) / (2.0 * std::numbers::pi);
   for (std::size_t k = 1; k < half; ++k) {
     cos_edges_.push_back(

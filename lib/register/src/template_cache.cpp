@@ -133,8 +133,13 @@ void write_template_cache(const PoseTemplate& model, std::uint64_t mesh_hash,
 PoseTemplate read_template_cache(const std::filesystem::path& file, std::uint64_t mesh_hash,
                                  const TemplateParams& params) {
   const MappedFile mapped(file);
-  Reader r(mapped.bytes(), file);
-  if (mapped.bytes().size() < kMagic.size() || r.get_text(kMagic.size()) != kMagic) {
+  return parse_template_cache(mapped.bytes(), mesh_hash, params, file);
+}
+
+PoseTemplate parse_template_cache(std::string_view bytes, std::uint64_t mesh_hash,
+                                  const TemplateParams& params, const std::filesystem::path& file) {
+  Reader r(bytes, file);
+  if (bytes.size() < kMagic.size() || r.get_text(kMagic.size()) != kMagic) {
     throw_file_error(file, "not a fruitmesh template cache");
   }
   const std::string stale =
@@ -178,6 +183,30 @@ PoseTemplate read_template_cache(const std::filesystem::path& file, std::uint64_
                      model.dense_spacing_m_ + model.area_m2_ + model.radius_m_ +
                      model.solid_volume_m3_)) {
     throw_file_error(file, "malformed template cache (a number is not finite)");
+  }
+  // The sizes follow from the diameter as the preparation derives them, and the samples are
+  // voxel averages or surface samples within the template's box: a file that says otherwise
+  // is not one this code wrote, and its counts could ask for any amount of work.
+  const auto cubed_cells = [&](double factor) {
+    const double cells = 1.0 / factor + 2.0;
+    return cells * cells * cells;
+  };
+  if (model.dense_spacing_m_ != params.dense_spacing_factor * model.diameter_m_ ||
+      model.feature_spacing_m_ != params.feature_spacing_factor * model.diameter_m_ ||
+      model.pair_spacing_m_ != params.pair_spacing_factor * model.diameter_m_ ||
+      !(model.diameter_m_ > 0) ||
+      static_cast<double>(feature_points.size()) > cubed_cells(params.feature_spacing_factor) ||
+      static_cast<double>(dense_points.size()) > 4.0 * cubed_cells(params.dense_spacing_factor)) {
+    throw_file_error(file, "malformed template cache (its sizes do not follow its diameter)");
+  }
+  // Every sample of a surface lies within its bounding box's diagonal of its solid's centroid.
+  const auto within = [&](const std::vector<Vec3>& v) {
+    return std::all_of(v.begin(), v.end(), [&](const Vec3& p) {
+      return (p - model.centroid_).norm() <= model.diameter_m_;
+    });
+  };
+  if (!within(dense_points) || !within(feature_points)) {
+    throw_file_error(file, "malformed template cache (samples outside the template)");
   }
   if (!r.at_end() || dense_points.size() != dense_normals.size() || dense_points.empty() ||
       feature_points.size() != model.feature_normals_.size() || feature_points.size() < 2 ||

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "fruitmesh/core/kdtree.hpp"
@@ -84,8 +85,8 @@ class PoseTemplate {
  private:
   friend void write_template_cache(const PoseTemplate&, std::uint64_t,
                                    const std::filesystem::path&);
-  friend PoseTemplate read_template_cache(const std::filesystem::path&, std::uint64_t,
-                                          const TemplateParams&);
+  friend PoseTemplate parse_template_cache(std::string_view, std::uint64_t, const TemplateParams&,
+                                           const std::filesystem::path&);
   PoseTemplate() : dense_({}), coarse_({}) {}
   /// The search structures over the samples: the two kd-trees and the point-pair model (built
   /// on the feature samples voxelized again at the pair spacing).
@@ -123,6 +124,9 @@ void write_template_cache(const PoseTemplate& model, std::uint64_t mesh_hash,
 /// mesh (mesh_hash differs) or with other params.
 PoseTemplate read_template_cache(const std::filesystem::path& file, std::uint64_t mesh_hash,
                                  const TemplateParams& params);
+/// The same on the file's bytes, `name` standing for the file in errors.
+PoseTemplate parse_template_cache(std::string_view bytes, std::uint64_t mesh_hash,
+                                  const TemplateParams& params, const std::filesystem::path& name);
 /// The template of the mesh file `mesh_file` (read as read_mesh reads it) with `params`: read
 /// from `cache` when that file exists (Error when it is stale), else prepared and written there.
 PoseTemplate cached_template(const std::filesystem::path& mesh_file,
