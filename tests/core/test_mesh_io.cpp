@@ -105,6 +105,27 @@ TEST(ObjReader, ReadsCornerVariantsNegativeIndicesAndTriangulatesPolygons) {
 
 // The OBJ specification lets a backslash at the end of a line continue the statement on the
 // next line; Rhino's exporter writes long faces that way, with CRLF line ends.
+/// The message of the Error that parsing `text` throws (empty when it parses).
+std::string error_of(const std::string& text, MeshFormat format) {
+  try {
+    parse_mesh(text, format, "m");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(TextReaders, ErrorsNameTheLineOfTheBadToken) {
+  // Line 4 holds the bad token in each (the cursor is a line past a line it has read).
+  EXPECT_EQ(error_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", MeshFormat::kObj),
+            "m: line 4: expected an integer for a face corner, found 'x'");
+  EXPECT_EQ(error_of("OFF\n3 1 0\n0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n", MeshFormat::kOff),
+            "m: line 4: expected a number for z, found 'x'");
+  // A statement continued over lines 2 and 3: the face is line 4.
+  EXPECT_EQ(error_of("v 0 0 0\nv 1 0 \\\n0\nf 1 2 x\n", MeshFormat::kObj),
+            "m: line 4: expected an integer for a face corner, found 'x'");
+}
+
 TEST(ObjReader, JoinsALineEndingInABackslashWithTheNext) {
   const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 \\\n3\n";
   LoadedMesh loaded = parse_mesh(triangle, MeshFormat::kObj, "continued.obj");

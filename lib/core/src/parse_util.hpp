@@ -96,6 +96,7 @@ class TextCursor {
 
   /// The next line without its terminator (\n, \r\n or \r); empty at the end.
   std::string_view next_line() {
+    error_line_ = line_;
     const std::size_t start = pos_;
     while (pos_ < text_.size() && text_[pos_] != '\n' && text_[pos_] != '\r') ++pos_;
     std::string_view line = text_.substr(start, pos_ - start);
@@ -110,6 +111,7 @@ class TextCursor {
   /// The next token, skipping any whitespace including line breaks; empty at the end.
   std::string_view next_token() {
     skip_space();
+    error_line_ = line_;
     const std::size_t start = pos_;
     while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
     return text_.substr(start, pos_ - start);
@@ -123,7 +125,7 @@ class TextCursor {
   }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw Error(name_ + ": line " + std::to_string(line_) + ": " + what);
+    throw Error(name_ + ": line " + std::to_string(error_line_) + ": " + what);
   }
 
   double parse_double(std::string_view token, const char* what) const {
@@ -188,6 +190,9 @@ class TextCursor {
   const std::string& name_;
   std::size_t pos_ = 0;
   std::size_t line_ = 1;
+  /// The line errors name: that of the last line or token read (line_ is already past a line
+  /// next_line returned).
+  std::size_t error_line_ = 1;
 };
 
 /// Splits a line into whitespace-separated words (at most `max_words`; the rest is ignored).
