@@ -122,14 +122,14 @@ def template_cache(fpfh=True):
         return struct.pack("<Q", len(vectors)) + b"".join(struct.pack("<3d", *v) for v in vectors)
 
     params = struct.pack("<4dQQqBB", 0.01, 0.04, 0.08, 5.0, 16, 1, 200, int(fpfh), 0)
-    sizes = struct.pack("<7d", d, 0.04 * d, 0.08 * d, 0.01 * d, 0.01, 0.5 * d, -1.0)
+    sizes = struct.pack("<4d", d, 0.01, 0.5 * d, -1.0)  # diameter, area, radius, no volume
     frame = struct.pack("<3d", 0, 0, 0) + struct.pack("<9d", 1, 0, 0, 0, 1, 0, 0, 0, 1)
     frame += struct.pack("<3d", d, d, d)
     features = struct.pack("<Q", len(points) if fpfh else 0)
     if fpfh:
         features += b"".join(struct.pack("<33f", *([100 / 11] * 33)) for _ in points)
     rests = vec_array([(0, 0, 1)]) + struct.pack("<Q", 1) + struct.pack("<d", 0.3 * d)
-    return (b"FMTEMPL\n" + struct.pack("<IQ", 1, 0x5EED) + params + sizes + frame +
+    return (b"FMTEMPL\n" + struct.pack("<IQ", 2, 0x5EED) + params + sizes + frame +
             vec_array(points) + vec_array(unit) + vec_array(points) + vec_array(unit) +
             features + rests)
 

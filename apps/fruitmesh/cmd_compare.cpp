@@ -42,8 +42,9 @@ std::vector<NamedStrategy> chosen_methods(const CompareOptions& o) {
   if (o.methods.empty()) return {offered.begin(), offered.end()};
   std::vector<NamedStrategy> methods;
   for (const std::string& name : o.methods) {
-    const Strategy strategy = strategy_from_name(name);
-    methods.push_back({strategy_name(strategy), strategy});
+    strategy_from_name(name);  // Error naming the offered ones for any other name
+    methods.push_back(*std::ranges::find_if(
+        offered, [&](const NamedStrategy& entry) { return name == entry.name; }));
   }
   return methods;
 }

@@ -118,13 +118,14 @@ std::string lowercase_extension(const std::filesystem::path& path) {
   return ext;
 }
 
-std::uint64_t file_hash(const std::filesystem::path& path) {
-  const MappedFile file(path);
+std::uint64_t fnv1a_hash(std::string_view bytes) {
   std::uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a's offset basis and prime
-  for (const char c : file.bytes()) {
-    hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  }
+  for (const char c : bytes) hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
   return hash;
+}
+
+std::uint64_t file_hash(const std::filesystem::path& path) {
+  return fnv1a_hash(MappedFile(path).bytes());
 }
 
 }  // namespace fruitmesh

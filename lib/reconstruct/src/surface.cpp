@@ -376,10 +376,10 @@ SurfaceResult reconstruct_surface(SurfaceMethod method, const FruitPoints& input
   // The hull needs no spacing (its own error names coincident points).
   if (method != SurfaceMethod::kHull) {
     result.spacing_m = params.spacing_m > 0 ? params.spacing_m : median_spacing_m(input.points);
-  }
-  if (method != SurfaceMethod::kHull && !(result.spacing_m > 0)) {
-    result.failure = std::string(surface_method_name(method)) + ": the points coincide";
-    return result;
+    if (!(result.spacing_m > 0)) {
+      result.failure = std::string(surface_method_name(method)) + ": the points coincide";
+      return result;
+    }
   }
   detail::BackendSurface made;
   switch (method) {

@@ -80,8 +80,7 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   if (!(diameter_m_ > 0.0) || !std::isfinite(diameter_m_)) {
     throw Error("template mesh has no extent");
   }
-  dense_spacing_m_ = params.dense_spacing_factor * diameter_m_;
-  feature_spacing_m_ = params.feature_spacing_factor * diameter_m_;
+  derive_spacings();
   std::vector<Vec3> points, normals;
   sample_surface(mesh, dense_spacing_m_, params.seed, points, normals, area_m2_);
   Vec3 mean = Vec3::Zero();
@@ -109,7 +108,6 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
   for (const Vec3& q : points) radius_m_ = std::max(radius_m_, (q - centroid_).norm());
   Voxelized features = voxelize(points, &normals, feature_spacing_m_);
   feature_normals_ = features.normals;
-  pair_spacing_m_ = params.pair_spacing_factor * diameter_m_;
   // Rests sought on the feature points (few, so the descents are cheap), each then rolled to
   // its exact rest on the mesh's vertices, whose support function is the mesh's own.
   for (const Vec3& coarse :
@@ -127,6 +125,12 @@ PoseTemplate::PoseTemplate(const Mesh& mesh, const TemplateParams& params)
     fp.radius_m = params.fpfh_radius_factor * feature_spacing_m_;
     features_ = compute_fpfh(coarse_, feature_normals_, fp);
   }
+}
+
+void PoseTemplate::derive_spacings() {
+  dense_spacing_m_ = params_.dense_spacing_factor * diameter_m_;
+  feature_spacing_m_ = params_.feature_spacing_factor * diameter_m_;
+  pair_spacing_m_ = params_.pair_spacing_factor * diameter_m_;
 }
 
 void PoseTemplate::index(std::vector<Vec3> dense_points, std::vector<Vec3> dense_normals,

@@ -23,7 +23,7 @@ static_assert(std::endian::native == std::endian::little, "the cache is written 
 constexpr std::string_view kMagic{"FMTEMPL\n", 8};
 /// Bumped whenever what a template holds, or how it is prepared, changes: a cache of another
 /// version is stale.
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 class Writer {
  public:
@@ -113,8 +113,7 @@ void write_template_cache(const PoseTemplate& model, std::uint64_t mesh_hash,
   w.put(mesh_hash);
   w.put(std::string_view(params_bytes(model.params_)));
   for (const double x :
-       {model.diameter_m_, model.feature_spacing_m_, model.pair_spacing_m_, model.dense_spacing_m_,
-        model.area_m2_, model.radius_m_, model.solid_volume_m3_}) {
+       {model.diameter_m_, model.area_m2_, model.radius_m_, model.solid_volume_m3_}) {
     w.put(x);
   }
   w.put(model.centroid_);
@@ -159,10 +158,10 @@ PoseTemplate parse_template_cache(std::string_view bytes, std::uint64_t mesh_has
   PoseTemplate model;
   model.params_ = params;
   for (double* x :
-       {&model.diameter_m_, &model.feature_spacing_m_, &model.pair_spacing_m_,
-        &model.dense_spacing_m_, &model.area_m2_, &model.radius_m_, &model.solid_volume_m3_}) {
+       {&model.diameter_m_, &model.area_m2_, &model.radius_m_, &model.solid_volume_m3_}) {
     *x = r.get<double>();
   }
+  model.derive_spacings();
   model.centroid_ = r.get<Vec3>();
   model.axes_ = r.get<Mat3>();
   model.extents_m_ = r.get<Vec3>();
@@ -179,22 +178,18 @@ PoseTemplate parse_template_cache(std::string_view bytes, std::uint64_t mesh_has
   if (!finite(dense_normals) || !finite(model.feature_normals_) ||
       !finite(model.rest_directions_) || !model.centroid_.allFinite() || !model.axes_.allFinite() ||
       !model.extents_m_.allFinite() ||
-      !std::isfinite(model.diameter_m_ + model.feature_spacing_m_ + model.pair_spacing_m_ +
-                     model.dense_spacing_m_ + model.area_m2_ + model.radius_m_ +
+      !std::isfinite(model.diameter_m_ + model.area_m2_ + model.radius_m_ +
                      model.solid_volume_m3_)) {
     throw_file_error(file, "malformed template cache (a number is not finite)");
   }
-  // The sizes follow from the diameter as the preparation derives them, and the samples are
-  // voxel averages or surface samples within the template's box: a file that says otherwise
-  // is not one this code wrote, and its counts could ask for any amount of work.
+  // The samples are voxel averages or surface samples within the template's box: a file that
+  // holds more than that box has cells is not one this code wrote, and its counts could ask
+  // for any amount of work.
   const auto cubed_cells = [&](double factor) {
     const double cells = 1.0 / factor + 2.0;
     return cells * cells * cells;
   };
-  if (model.dense_spacing_m_ != params.dense_spacing_factor * model.diameter_m_ ||
-      model.feature_spacing_m_ != params.feature_spacing_factor * model.diameter_m_ ||
-      model.pair_spacing_m_ != params.pair_spacing_factor * model.diameter_m_ ||
-      !(model.diameter_m_ > 0) ||
+  if (!(model.diameter_m_ > 0) ||
       static_cast<double>(feature_points.size()) > cubed_cells(params.feature_spacing_factor) ||
       static_cast<double>(dense_points.size()) > 4.0 * cubed_cells(params.dense_spacing_factor)) {
     throw_file_error(file, "malformed template cache (its sizes do not follow its diameter)");
@@ -224,9 +219,12 @@ PoseTemplate parse_template_cache(std::string_view bytes, std::uint64_t mesh_has
 
 PoseTemplate cached_template(const std::filesystem::path& mesh_file,
                              const std::filesystem::path& cache, const TemplateParams& params) {
-  const std::uint64_t hash = file_hash(mesh_file);
+  // One read of the mesh file serves its hash and, when there is no cache, its parse.
+  const MeshFormat format = mesh_format_from_path(mesh_file);
+  const MappedFile mesh(mesh_file);
+  const std::uint64_t hash = fnv1a_hash(mesh.bytes());
   if (std::filesystem::exists(cache)) return read_template_cache(cache, hash, params);
-  PoseTemplate model(read_mesh(mesh_file).mesh, params);
+  PoseTemplate model(parse_mesh(mesh.bytes(), format, mesh_file.string()).mesh, params);
   write_template_cache(model, hash, cache);
   return model;
 }

@@ -37,8 +37,10 @@ class MappedFile {
 /// `path`. On any failure the temporary file is removed and Error is thrown.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
-/// FNV-1a (64 bits) of the file's bytes: what a cache records of the file it was made from.
-/// Error as MappedFile.
+/// FNV-1a (64 bits) of the bytes.
+std::uint64_t fnv1a_hash(std::string_view bytes);
+/// fnv1a_hash of the file's bytes: what a cache records of the file it was made from. Error as
+/// MappedFile.
 std::uint64_t file_hash(const std::filesystem::path& path);
 
 /// Lower-case file extension without the dot ("PLY" -> "ply"); empty when there is none.

@@ -90,6 +90,8 @@ class PoseTemplate {
   PoseTemplate() : dense_({}), coarse_({}) {}
   /// The search structures over the samples: the two kd-trees and the point-pair model (built
   /// on the feature samples voxelized again at the pair spacing).
+  /// The sample spacings, shares of the diameter (TemplateParams).
+  void derive_spacings();
   void index(std::vector<Vec3> dense_points, std::vector<Vec3> dense_normals,
              std::vector<Vec3> feature_points);
 
